@@ -1,104 +1,134 @@
-# Light four-wheeler (Maruti 800 class), 9 DoF, independent suspension.
+# Light four-wheeler: the seed study's four-wheel vehicle, 9 DoF, independent suspension.
 #
-# The seed study's Table 6 (its four-wheeler parameters) was not available to us: every number
-# says where it comes from. "public" = published dimensions of the Maruti 800 class (wheelbase
-# 2.175 m, tracks 1.215/1.200 m, 145/70 R12 tyres, kerb ~650 kg, 4 seats); "assumed" = our
-# choice with the argument. Override with the seed's values, e.g.
-#   load_vehicle('four_wheeler', overrides={'parameters.c_front': 1500.0})
+# Every value of the seed's Table 6 is used as printed, in SI units, with `source: seed Table 6`
+# ("1/2 part" = the element at one wheel). The seed's DoFs: sprung mass (z, y, roll, pitch,
+# yaw) and four unsprung masses (z). What the seed does not give (c.g. position and height,
+# wheel radius, tyre lateral properties, the seats) is marked `assumed:` with its argument.
+#
+# What the seed's numbers imply (see README "Vehicle models"): the suspension dampers are above
+# critical on a quarter of the sprung mass (front c_sf = 6000 N s/m against a critical
+# 2 sqrt(k_sf m) = 5650 N s/m, rear 6300 against 5360, with the c.g. assumed below): the body
+# has no oscillatory bounce of its own on its springs; it rides on the dampers, which pass the
+# wheel motion through nearly as a rigid link. Kept as printed.
+# Override any value by its dotted key, e.g.
+#   load_vehicle('four_wheeler', overrides={'parameters.c_sf': 1500.0})
 # Frame: REP-103, z = 0 at road level, x = 0 under the sprung-mass c.g.; India drives on the
 # left, so the driver sits on the right (y < 0).
+version: 1
 name: four_wheeler
 kind: road
 description: >-
-  Light four-wheeler, 9 DoF: sprung mass (z, y, roll, pitch, yaw), four unsprung masses (z),
-  independent suspension at each corner. Tyres as spring-dampers: vertical to the road input,
-  lateral to the ground (acting on the sprung mass at the contact patch: the suspension is
-  laterally rigid and the unsprung lateral inertia is neglected).
+  Light four-wheeler of the seed study (its Table 6), 9 DoF: sprung mass (z, y, roll, pitch,
+  yaw), four unsprung masses (z), independent suspension at each corner. Tyres as
+  spring-dampers: vertical to the road input, lateral to the ground (acting on the sprung mass
+  at the contact patch: the suspension is laterally rigid and the unsprung lateral inertia is
+  neglected).
 default_point: driver_seat
 default_profile: indian_road_ramji
 
 parameters:
-  g: 9.81
-  wheelbase: 2.175          # m, public (Maruti 800)
-  track_front: 1.215        # m, public
-  track_rear: 1.200         # m, public
-  front_share: 0.55         # assumed: the seed gives no c.g.; front engine, front-wheel drive
-                            #   small car with four occupants: ~55 % of the weight on the front
-  a_front: wheelbase * (1 - front_share)  # m, c.g. to front axle
-  b_rear: wheelbase * front_share         # m, c.g. to rear axle
-  h_cg: 0.55                # m, assumed: loaded c.g. height of a small hatchback
-  r_wheel: 0.26             # m, 145/70 R12 loaded radius (public tyre size)
-  m_total: 1000.0           # kg, assumed: kerb ~650 kg (public) + 4 occupants and luggage
-  m_wheel: 30.0             # kg, assumed: wheel, tyre, hub, brake and share of the links
-  m_sprung: m_total - 4 * m_wheel
-  I_x: m_sprung * (1.4 ** 2 + 1.0 ** 2) / 12   # kg m^2, assumed: uniform box 3.3 x 1.4 x 1.0 m
-  I_y: m_sprung * (3.3 ** 2 + 1.0 ** 2) / 12   # kg m^2, same box
-  I_z: m_sprung * (3.3 ** 2 + 1.4 ** 2) / 12   # kg m^2, same box
-  k_front: 1.6e4            # N/m per corner, assumed: 1.3 Hz under the 242 kg corner share
-  c_front: 1.2e3            # N s/m per corner, assumed: damping ratio ~0.3
-  k_rear: 1.8e4             # N/m per corner, assumed: 1.5 Hz under the 198 kg corner share
-  c_rear: 1.1e3             # N s/m per corner, assumed: damping ratio ~0.3
-  k_tyre: 1.5e5             # N/m, assumed: 145/70 R12 radial at ~2 bar (small-car range)
-  c_tyre: 100.0             # N s/m, assumed
-  cornering_stiffness: 2.5e4  # N/rad per tyre, assumed: small-tyre range (1-3e4 N/rad)
-  reference_speed: 12.5    # m/s (45 km/h), assumed: typical speed of the vehicle in town
-  c_tyre_lateral: cornering_stiffness / reference_speed  # N s/m, a speed-independent stand-in
-                            #   for the tyre's slip damping C_alpha / V at the reference speed
-  k_tyre_lateral: 0.6 * k_tyre  # N/m, assumed: the seed gives none; lateral/vertical ratio 0.5-0.7
-  x_front: a_front
-  x_rear: -b_rear
+  g: {value: 9.81, unit: m/s^2, source: standard gravity}
+  # --- masses and inertias (seed Table 6; the inertias are printed without a unit)
+  M: {value: 581.0, unit: kg, source: 'seed Table 6: sprung mass'}
+  m_f: {value: 28.5, unit: kg, source: 'seed Table 6: front unsprung mass, per wheel'}
+  m_r: {value: 48.5, unit: kg, source: 'seed Table 6: rear unsprung mass, per wheel'}
+  I_M_x: {value: 725.0, unit: kg m^2, source: 'seed Table 6 (no unit printed): roll inertia'}
+  I_M_y: {value: 1400.0, unit: kg m^2, source: 'seed Table 6 (no unit printed): pitch inertia'}
+  I_M_z: {value: 1200.0, unit: kg m^2, source: 'seed Table 6 (no unit printed): yaw inertia'}
+  # --- suspension and tyres (seed Table 6, per wheel)
+  k_sf: {value: 5.0e4, unit: N/m, source: 'seed Table 6 (50 kN/m, 1/2 part): front suspension'}
+  c_sf: {value: 6000.0, unit: N s/m, source: 'seed Table 6 (1/2 part): front suspension damping;
+      above critical on a quarter of the sprung mass'}
+  k_tf: {value: 4.0e5, unit: N/m, source: 'seed Table 6 (400 kN/m, 1/2 part): front tyre'}
+  c_tf: {value: 700.0, unit: N s/m, source: 'seed Table 6 (1/2 part): front tyre damping'}
+  k_sr: {value: 5.5e4, unit: N/m, source: 'seed Table 6 (55 kN/m, 1/2 part): rear suspension'}
+  c_sr: {value: 6300.0, unit: N s/m, source: 'seed Table 6 (1/2 part): rear suspension damping;
+      above critical on a quarter of the sprung mass'}
+  k_tr: {value: 4.0e5, unit: N/m, source: 'seed Table 6 (400 kN/m): rear tyre, per tyre'}
+  c_tr: {value: 700.0, unit: N s/m, source: 'seed Table 6: rear tyre damping, per tyre'}
+  # --- geometry (seed Table 6: one gauge for both axles)
+  X_w: {value: 2.36, unit: m, source: 'seed Table 6: wheel base'}
+  Y_w: {value: 1.29, unit: m, source: 'seed Table 6: wheel gauge'}
+  # --- what the seed does not give
+  front_share: {value: 0.55, unit: '1', source: 'assumed: the seed gives no c.g.; a front-engine
+      small car with four occupants carries about 55 % of its weight on the front axle'}
+  a_front: {value: X_w * (1 - front_share), unit: m, source: 'derived: c.g. to front axle'}
+  b_rear: {value: X_w * front_share, unit: m, source: 'derived: c.g. to rear axle'}
+  h_cg: {value: 0.55, unit: m, source: 'assumed: loaded c.g. height of a small hatchback'}
+  r_wheel: {value: 0.26, unit: m, source: 'assumed: loaded radius of a 12-inch small-car tyre
+      (145/80 R12: 0.268 m free)'}
+  cornering_stiffness: {value: 2.5e4, unit: N/rad, source: 'assumed: per tyre, small-tyre range
+      (1-3e4 N/rad)'}
+  reference_speed: {value: 12.5, unit: m/s, source: 'assumed: 45 km/h, a typical town speed'}
+  c_tyre_lateral: {value: cornering_stiffness / reference_speed, unit: N s/m, source: 'assumed:
+      a speed-independent stand-in for the slip damping C_alpha / V at the reference speed'}
+  lateral_ratio: {value: 0.6, unit: '1', source: 'assumed: lateral/vertical tyre stiffness
+      (0.5-0.7 usual); the seed gives no lateral tyre stiffness'}
+  x_front: {value: a_front, unit: m, source: derived}
+  x_rear: {value: -b_rear, unit: m, source: derived}
 
 bodies:
   sprung:
-    mass: m_sprung
-    inertia: [I_x, I_y, I_z]
+    mass: M
+    inertia: [I_M_x, I_M_y, I_M_z]
     cg: [0, 0, h_cg]
     dofs: [z, y, roll, pitch, yaw]
-  wheel_fl: {mass: m_wheel, cg: [x_front, track_front / 2, r_wheel], dofs: [z]}
-  wheel_fr: {mass: m_wheel, cg: [x_front, -track_front / 2, r_wheel], dofs: [z]}
-  wheel_rl: {mass: m_wheel, cg: [x_rear, track_rear / 2, r_wheel], dofs: [z]}
-  wheel_rr: {mass: m_wheel, cg: [x_rear, -track_rear / 2, r_wheel], dofs: [z]}
+  wheel_fl: {mass: m_f, cg: [x_front, Y_w / 2, r_wheel], dofs: [z]}
+  wheel_fr: {mass: m_f, cg: [x_front, -Y_w / 2, r_wheel], dofs: [z]}
+  wheel_rl: {mass: m_r, cg: [x_rear, Y_w / 2, r_wheel], dofs: [z]}
+  wheel_rr: {mass: m_r, cg: [x_rear, -Y_w / 2, r_wheel], dofs: [z]}
 
 contacts:
-  fl_z: {x: x_front, y: track_front / 2, direction: vertical}
-  fr_z: {x: x_front, y: -track_front / 2, direction: vertical}
-  rl_z: {x: x_rear, y: track_rear / 2, direction: vertical}
-  rr_z: {x: x_rear, y: -track_rear / 2, direction: vertical}
+  fl_z: {x: x_front, y: Y_w / 2, direction: vertical}
+  fr_z: {x: x_front, y: -Y_w / 2, direction: vertical}
+  rl_z: {x: x_rear, y: Y_w / 2, direction: vertical}
+  rr_z: {x: x_rear, y: -Y_w / 2, direction: vertical}
 
 connections:
   front_suspension:
     direction: [0, 0, 1]
-    stiffness: k_front
-    damping: c_front
+    stiffness: k_sf
+    damping: c_sf
     elements:
-      - [wheel_fl, sprung, [x_front, track_front / 2, r_wheel]]
-      - [wheel_fr, sprung, [x_front, -track_front / 2, r_wheel]]
+      - [wheel_fl, sprung, [x_front, Y_w / 2, r_wheel]]
+      - [wheel_fr, sprung, [x_front, -Y_w / 2, r_wheel]]
   rear_suspension:
     direction: [0, 0, 1]
-    stiffness: k_rear
-    damping: c_rear
+    stiffness: k_sr
+    damping: c_sr
     elements:
-      - [wheel_rl, sprung, [x_rear, track_rear / 2, r_wheel]]
-      - [wheel_rr, sprung, [x_rear, -track_rear / 2, r_wheel]]
-  tyre_vertical:
+      - [wheel_rl, sprung, [x_rear, Y_w / 2, r_wheel]]
+      - [wheel_rr, sprung, [x_rear, -Y_w / 2, r_wheel]]
+  front_tyres_vertical:
     direction: [0, 0, 1]
-    stiffness: k_tyre
-    damping: c_tyre
+    stiffness: k_tf
+    damping: c_tf
     elements:
-      - [wheel_fl, fl_z, [x_front, track_front / 2, 0]]
-      - [wheel_fr, fr_z, [x_front, -track_front / 2, 0]]
-      - [wheel_rl, rl_z, [x_rear, track_rear / 2, 0]]
-      - [wheel_rr, rr_z, [x_rear, -track_rear / 2, 0]]
-  tyre_lateral:
+      - [wheel_fl, fl_z, [x_front, Y_w / 2, 0]]
+      - [wheel_fr, fr_z, [x_front, -Y_w / 2, 0]]
+  rear_tyres_vertical:
+    direction: [0, 0, 1]
+    stiffness: k_tr
+    damping: c_tr
+    elements:
+      - [wheel_rl, rl_z, [x_rear, Y_w / 2, 0]]
+      - [wheel_rr, rr_z, [x_rear, -Y_w / 2, 0]]
+  tyre_lateral_front:
     direction: [0, 1, 0]
-    stiffness: k_tyre_lateral
+    stiffness: lateral_ratio * k_tf
     damping: c_tyre_lateral
     elements:
-      - [sprung, ground, [x_front, track_front / 2, 0]]
-      - [sprung, ground, [x_front, -track_front / 2, 0]]
-      - [sprung, ground, [x_rear, track_rear / 2, 0]]
-      - [sprung, ground, [x_rear, -track_rear / 2, 0]]
+      - [sprung, ground, [x_front, Y_w / 2, 0]]
+      - [sprung, ground, [x_front, -Y_w / 2, 0]]
+  tyre_lateral_rear:
+    direction: [0, 1, 0]
+    stiffness: lateral_ratio * k_tr
+    damping: c_tyre_lateral
+    elements:
+      - [sprung, ground, [x_rear, Y_w / 2, 0]]
+      - [sprung, ground, [x_rear, -Y_w / 2, 0]]
 
 points:
   driver_seat: {body: sprung, at: [-0.1, -0.35, 0.75]}      # assumed: right-hand drive seat
   rear_seat: {body: sprung, at: [x_rear + 0.35, 0.35, 0.70]}  # assumed: rear bench, left
+  sprung_cg: {body: sprung, at: [0, 0, h_cg]}                # the seed's evaluation point

@@ -1,249 +1,308 @@
-# ICF general sleeper (GS) coach on two ICF all-coil bogies: 37 DoF with mass + 4 massless
-# lateral track nodes.
+# ICF general sleeper (GS) coach on two ICF all-coil bogies: the seed study's rail vehicle.
+# 37 DoF with mass + 4 massless lateral track nodes.
 #
-# The seed study's Table 4 (its coach parameters) was not available to us: every number below
-# says where it comes from. "ICF public" = figures published by Indian Railways / ICF for the
-# all-coil bogie (wheelbase 2896 mm, wheel 915 mm new, bogie 6.2 t, side bearers at 1600 mm,
-# cleared for 140 km/h as a bogie; GS coaches run at 110-130 km/h). "assumed" = our choice,
-# with the argument beside it. Replace them with the seed's values when they are found, by
-# editing this file or with overrides, e.g.
-#   load_vehicle('icf_coach', overrides={'parameters.k_sz': 7.0e5})
+# Every value of the seed's Table 4 is used as printed, in SI units, with `source: seed Table 4`
+# (the seed: "Evaluation of Passenger Ride Comfort of Indian Rail and Road Vehicles with ISO
+# 2631-1 Standards: Part 1", its nomenclature read as: "(1/2 part)" = the element on one side,
+# "(1/4 part)" = one of four per bogie). What the seed does not give (wheel radius, track
+# stiffness and damping, creep coefficients, conicity, the heights of the suspension elements,
+# the floor, the longitudinal axle guidance, the body-bogie yaw friction, the unreadable I_B^y)
+# is marked `assumed:` or cites a public figure. Any value can be overridden by its dotted key:
+#   load_vehicle('icf_coach', overrides={'parameters.k_BFWA_z': 1.2e6})
+#   ride-comfort modes --vehicle icf_coach --set parameters.conicity=0.2
+#
+# What the seed's numbers imply (see README "Vehicle models"):
+# - k_BBF^z and k_BBF^y are printed in MN-s/m; they are stiffnesses, read here as MN/m.
+# - the primary springs (k_BFWA^z = 0.26935 MN/m per axle box) carry 53 kN each: a static
+#   deflection of 0.198 m, about four times that of a real ICF primary (40-50 mm). The car body
+#   bounces at 0.93 Hz instead of the 1.2-1.3 Hz usual for such a coach; kept as printed.
+# - c_BBF^y = 1 MN s/m per side is very large for a lateral secondary damper: the bolster is
+#   almost locked laterally to the bogie frame above ~0.1 Hz; kept as printed.
 # All values SI: kg, kg m^2, m, N/m, N s/m, N, N m, N m^2.
 #
 # Frame: REP-103 (x forward, y left, z up), z = 0 at rail level, x = 0 at the coach centre;
-# bogie 1 leads (x > 0). Bodies' x, y and pitch/yaw of the wheelsets' spin are not modelled.
+# bogie 1 leads (x > 0). Bodies' x, and the spin of the wheelsets, are not modelled.
+version: 1
 name: icf_coach
 kind: rail
 description: >-
-  ICF general sleeper coach, 37 DoF: car body (z, y, roll, pitch, yaw), two bolsters (z, y, roll),
-  two bogie frames (z, y, roll, pitch, yaw), four wheelsets (z, y, roll, yaw); track flexible
-  vertically (Kelvin element under each wheel) and laterally (massless node per wheelset in
-  series with the creep forces); linear Kalker creep, conicity, gravitational stiffness.
+  ICF general sleeper coach of the seed study (its Table 4), 37 DoF: car body (z, y, roll,
+  pitch, yaw), two bolsters (z, y, roll), two bogie frames (z, y, roll, pitch, yaw), four
+  wheelsets (z, y, roll, yaw); track flexible vertically (Kelvin element under each wheel) and
+  laterally (massless node per wheelset in series with the creep forces); linear Kalker creep,
+  conicity, gravitational stiffness.
 default_point: floor_centre
 default_profile: indian_track_goel
 
 parameters:
-  g: 9.81                   # m/s^2, standard gravity
-  # --- geometry
-  bogie_centre: 7.39        # m, half of the bogie-centre distance 14.78 m (ICF public)
-  half_wheelbase: 1.448     # m, half of the bogie wheelbase 2896 mm (ICF public)
-  gauge: 1.676              # m, Indian broad gauge (public)
-  half_gauge: gauge / 2     # m, lateral position of the rail inputs (interfaces.md convention)
-  r0: 0.4575                # m, wheel radius, 915 mm new wheel (ICF public)
-  b_contact: 0.875          # m, assumed: half of the running-circle spacing ~ gauge + 74 mm
-                            #   (as 1500 mm for 1435 mm standard gauge)
-  d_primary: 1.0            # m, assumed: lateral semi-spacing of the axle-box springs
-                            #   (axle boxes just outside the wheels)
-  d_secondary: 1.0          # m, assumed: lateral semi-spacing of the bolster spring groups
-  d_side_bearer: 0.8        # m, side bearers pitched at 1600 mm (ICF public)
-  h_wheelset: r0            # m, axle height
-  h_frame: 0.65             # m, assumed: bogie frame c.g. height
-  h_bolster: 0.60           # m, assumed: bolster c.g. height
-  h_secondary: 0.55         # m, assumed: bolster-spring seat height
-  h_pivot: 0.85             # m, assumed: side bearer / centre pivot height
-  h_body: 1.80              # m, assumed: loaded car-body c.g. height (floor ~1.3 m + load)
-  h_floor: 1.30             # m, assumed: floor height above rail
-  # --- masses and inertias
-  m_body: 36000.0           # kg, assumed: GS tare ~40 t with bogies (ICF public, order) minus
-                            #   2 x 6.2 t bogies, plus ~6 t of passengers (80 x 75 kg)
-  I_body_x: 6.0e4           # kg m^2, assumed: uniform box 21.3 x 3.25 x 2.6 m, m_body
-  I_body_y: 1.40e6          # kg m^2, same box
-  I_body_z: 1.40e6          # kg m^2, same box
-  m_bolster: 700.0          # kg, assumed: bolster + lower spring beam share of the 6.2 t bogie
-  I_bolster_x: 400.0        # kg m^2, assumed: slender beam 2.6 m long
-  m_frame: 2400.0           # kg, assumed: frame share of the 6.2 t bogie (ICF public)
-  I_frame_x: 1100.0         # kg m^2, assumed: plate 3.9 x 2.3 m, m_frame
-  I_frame_y: 3100.0         # kg m^2, same
-  I_frame_z: 4100.0         # kg m^2, same
-  m_wheelset: 1300.0        # kg, assumed: axle + two 915 mm wheels + axle boxes
-  I_wheelset_x: 750.0       # kg m^2, assumed: two 400 kg wheels at +-0.8 m plus the axle
-  I_wheelset_z: 750.0       # kg m^2, same
-  axle_load: (m_body + 2 * m_bolster + 2 * m_frame + 4 * m_wheelset) * g / 4  # N, static
-  # --- primary suspension (per axle box, 8 boxes): coil springs with dashpot axle guides
-  k_pz: (m_body + 2 * m_bolster + 2 * m_frame) * g / 8 / 0.045  # N/m, assumed: 45 mm static
-                            #   deflection of the loaded coach (ICF primary springs ~40-50 mm)
-  c_pz: 15.0e3              # N s/m, assumed: axle-guide dashpot, bogie bounce damping ~0.2
-  k_py: 3.0e6               # N/m, assumed: axle guide lateral (guide bush and springs' shear)
-  c_py: 0.0                 # N s/m
-  k_px: 1.5e7               # N/m, assumed: rigid axle guidance (stiff longitudinally)
-  # --- secondary suspension (per bogie side, 4 sides): bolster springs on swing links
-  k_sz: (m_body + 2 * m_bolster) * g / 4 / 0.110  # N/m, assumed: 110 mm static deflection
-  c_sz: 30.0e3              # N s/m, assumed: one vertical shock absorber per side
-  k_sy: 0.20e6              # N/m, assumed: swing-link pendulum W/L (L ~ 0.4 m) with the
-                            #   springs' shear in series
-  c_sy: 10.0e3              # N s/m, assumed: friction of links and springs as viscous damping
-  # --- body-bolster coupling (side bearers and centre pivot, rubber-metal pads)
-  k_pivot_z: 2.0e7          # N/m per side bearer, assumed: stiff rubber pad
-  k_pivot_y: 1.0e7          # N/m, assumed: centre pivot silent block
-  c_side_bearer_x: 60.0e3   # N s/m per side bearer, assumed: side-bearer friction as viscous
-                            #   yaw damping between body and bogie (bolster yaws with the frame)
-  # --- track (per rail seat vertically, per wheelset laterally)
-  k_tz: 8.0e7               # N/m, assumed: ballasted track, concrete sleepers, 60 kg rail
-  c_tz: 6.0e4               # N s/m, assumed
-  k_ty: 3.0e7               # N/m, assumed: lateral track stiffness per wheelset
-  c_ty: 6.0e4               # N s/m, assumed
+  g: {value: 9.81, unit: m/s^2, source: standard gravity}
+  # --- masses and inertias (seed Table 4)
+  m_C: {value: 37960.0, unit: kg, source: 'seed Table 4, mass of car body'}
+  m_B: {value: 400.0, unit: kg, source: 'seed Table 4, mass of bolster (one per bogie)'}
+  m_BF: {value: 2346.0, unit: kg, source: 'seed Table 4, mass of bogie frame'}
+  m_W: {value: 1487.0, unit: kg, source: 'seed Table 4, mass of wheel axle (wheelset)'}
+  I_C_x: {value: 63950.0, unit: kg m^2, source: 'seed Table 4, roll inertia of car body'}
+  I_C_y: {value: 1470750.0, unit: kg m^2, source: 'seed Table 4, pitch inertia of car body'}
+  I_C_z: {value: 1473430.0, unit: kg m^2, source: 'seed Table 4, yaw inertia of car body'}
+  I_B_x: {value: 307.0, unit: kg m^2, source: 'seed Table 4, roll inertia of bolster'}
+  I_B_y: {value: 8.3, unit: kg m^2, source: 'assumed: the seed prints "00" (unreadable);
+      unused (the bolster has no pitch DoF); a beam of m_B with a 0.3 x 0.4 m section about
+      its long axis'}
+  I_B_z: {value: 336.5, unit: kg m^2, source: 'seed Table 4, yaw inertia of bolster; unused
+      (the bolster has no yaw DoF in the seed)'}
+  I_BF_x: {value: 1546.0, unit: kg m^2, source: 'seed Table 4, roll inertia of bogie frame'}
+  I_BF_y: {value: 2893.0, unit: kg m^2, source: 'seed Table 4, pitch inertia of bogie frame'}
+  I_BF_z: {value: 4298.0, unit: kg m^2, source: 'seed Table 4, yaw inertia of bogie frame'}
+  I_W_x: {value: 1181.0, unit: kg m^2, source: 'seed Table 4, roll inertia of wheel axle'}
+  I_W_y: {value: 108.5, unit: kg m^2, source: 'seed Table 4, spin inertia of wheel axle;
+      unused (spin is not a DoF)'}
+  I_W_z: {value: 1181.0, unit: kg m^2, source: 'seed Table 4, yaw inertia of wheel axle'}
+  # --- car body - bolster (seed Table 4, "1/2 part": one side of each bolster, at t_C)
+  k_CB_z: {value: 3.5e7, unit: N/m, source: 'seed Table 4 (35 MN/m, 1/2 part)'}
+  k_CB_y: {value: 1.75e7, unit: N/m, source: 'seed Table 4 (17.5 MN/m, 1/2 part)'}
+  c_CB_z: {value: 3.5e4, unit: N s/m, source: 'seed Table 4 (0.035 MN-s/m, 1/2 part)'}
+  c_CB_y: {value: 1.75e4, unit: N s/m, source: 'seed Table 4 (0.0175 MN-s/m, 1/2 part)'}
+  # --- bolster - bogie frame, the secondary (springs "1/4 part": four per bogie, at t_B;
+  #     dampers "1/2 part": one per side)
+  k_BBF_z: {value: 4.2375e5, unit: N/m, source: 'seed Table 4 (0.42375, printed MN-s/m: a
+      stiffness, read as MN/m; 1/4 part)'}
+  k_BBF_y: {value: 2.324e5, unit: N/m, source: 'seed Table 4 (0.2324, printed MN-s/m: read as
+      MN/m; 1/4 part)'}
+  c_BBF_z: {value: 5.89e4, unit: N s/m, source: 'seed Table 4 (0.0589 MN-s/m, 1/2 part)'}
+  c_BBF_y: {value: 1.0e6, unit: N s/m, source: 'seed Table 4 (1 MN-s/m, 1/2 part; as printed,
+      large for a lateral secondary damper)'}
+  # --- bogie frame - wheel axle, the primary (one element per axle box: "1/2 part" of an
+  #     axle is one of its two sides; c_BFWA^z's "1/4 part" is one of four per bogie, the same)
+  k_BFWA_z: {value: 2.6935e5, unit: N/m, source: 'seed Table 4 (0.26935 MN/m, 1/2 part)'}
+  k_BFWA_y: {value: 1.15e7, unit: N/m, source: 'seed Table 4 (11.5 MN/m, 1/2 part)'}
+  c_BFWA_z: {value: 2.06e4, unit: N s/m, source: 'seed Table 4 (0.0206 MN-s/m, 1/4 part)'}
+  c_BFWA_y: {value: 5.0e5, unit: N s/m, source: 'seed Table 4 (0.5 MN-s/m, 1/2 part)'}
+  # --- geometry (seed Table 4)
+  t_C: {value: 0.8, unit: m, source: 'seed Table 4, car body c.g. to side bearings, laterally'}
+  t_B: {value: 1.127, unit: m, source: 'seed Table 4, bolster c.g. to its vertical springs,
+      laterally'}
+  t_W: {value: 1.079, unit: m, source: 'seed Table 4, bogie frame c.g. to the primary springs,
+      laterally'}
+  z_12: {value: 1.3275, unit: m, source: 'seed Table 4, car body c.g. above bolster c.g.'}
+  z_24: {value: 0.1435, unit: m, source: 'seed Table 4, bolster c.g. above bogie frame c.g.'}
+  z_46: {value: 0.194, unit: m, source: 'seed Table 4, bogie frame c.g. above wheel axle c.g.'}
+  x_12: {value: 7.3915, unit: m, source: 'seed Table 4, car body c.g. to bolster c.g.
+      (half the bogie-centre distance)'}
+  x_46: {value: 1.448, unit: m, source: 'seed Table 4, bogie frame c.g. to wheel axle c.g.
+      (half the bogie wheelbase)'}
+  # --- what the seed does not give
+  r0: {value: 0.4575, unit: m, source: 'ICF public: 915 mm new wheel; the seed gives no radius'}
+  gauge: {value: 1.676, unit: m, source: Indian broad gauge (public)}
+  half_gauge: {value: gauge / 2, unit: m, source: 'derived, lateral position of the rail inputs'}
+  b_contact: {value: 0.875, unit: m, source: 'assumed: half of the running-circle spacing,
+      about gauge + 74 mm (as 1500 mm for 1435 mm standard gauge)'}
+  h_W: {value: r0, unit: m, source: 'derived, wheel axle c.g. at the axle height'}
+  h_BF: {value: h_W + z_46, unit: m, source: derived from z_46}
+  h_B: {value: h_BF + z_24, unit: m, source: derived from z_24}
+  h_C: {value: h_B + z_12, unit: m, source: derived from z_12 (car body c.g. 2.12 m above rail)}
+  h_secondary: {value: (h_BF + h_B) / 2, unit: m, source: 'assumed: the lateral secondary acts
+      halfway between the bogie frame and bolster c.g. (the seed gives no height)'}
+  h_body_bolster: {value: h_B + 0.15, unit: m, source: 'assumed: side bearers and centre pivot
+      on the bolster top, 0.15 m above its c.g. (ICF bolster about 0.3 m deep)'}
+  h_floor: {value: 1.30, unit: m, source: 'assumed: ICF coach floor height above rail, about
+      1.3 m'}
+  m_sprung: {value: m_C + 2 * m_B, unit: kg, source: 'derived, load on the secondary springs'}
+  axle_load: {value: (m_C + 2 * m_B + 2 * m_BF + 4 * m_W) * g / 4, unit: N,
+              source: 'derived, static load of one wheelset on the rails'}
+  k_px: {value: 1.5e7, unit: N/m, source: 'assumed: longitudinal stiffness of an axle-box guide
+      (the seed gives none; without it a wheelset would not be guided in yaw)'}
+  c_side_bearer_x: {value: 6.0e4, unit: N s/m, source: 'assumed: friction of the ICF side
+      bearers (at t_C) as a viscous longitudinal damper, giving body-bogie yaw damping; not in
+      the seed'}
+  # --- track: named in the seed's nomenclature (k_R, c_R), no values given
+  k_R_z: {value: 8.0e7, unit: N/m, source: 'assumed: vertical track stiffness per wheel,
+      ballasted track with concrete sleepers and 60 kg rail (range 50-100 MN/m)'}
+  c_R_z: {value: 6.0e4, unit: N s/m, source: 'assumed: vertical track damping per wheel'}
+  k_R_y: {value: 3.0e7, unit: N/m, source: 'assumed: lateral track stiffness per wheelset'}
+  c_R_y: {value: 6.0e4, unit: N s/m, source: 'assumed: lateral track damping per wheelset'}
   # --- wheel-rail contact: Kalker's linear coefficients f = G (ab)^(1,1.5,2) C_ij
-  shear_modulus: 8.0e10     # Pa, steel
-  contact_area_ab: 3.0e-5   # m^2, assumed: product of Hertz semi-axes for ~58 kN wheel load,
-                            #   915 mm wheel on a 300 mm rail crown radius (a ~ 6.5, b ~ 4.6 mm)
-  C11: 4.4                  # Kalker's coefficients for b/a ~ 0.7, Poisson 0.25 (Kalker 1967,
-  C22: 3.8                  #   as tabulated in Garg & Dukkipati 1984, ch. 5; approximate)
-  C23: 1.6
-  C33: 1.1
-  conicity: 0.15            # assumed: equivalent conicity of worn ICF wheels (new 1:20 cone 0.05)
+  shear_modulus: {value: 8.0e10, unit: Pa, source: steel}
+  contact_area_ab: {value: 3.0e-5, unit: m^2, source: 'assumed: product of the Hertz
+      semi-axes for a ~60 kN wheel load, 915 mm wheel on a 300 mm rail crown radius
+      (a ~ 6.5, b ~ 4.6 mm)'}
+  C11: {value: 4.4, unit: '1', source: 'Kalker (1967) for b/a ~ 0.7, Poisson 0.25, as
+      tabulated in Garg & Dukkipati (1984) ch. 5; approximate'}
+  C22: {value: 3.8, unit: '1', source: same as C11}
+  C23: {value: 1.6, unit: '1', source: same as C11}
+  C33: {value: 1.1, unit: '1', source: same as C11}
+  conicity: {value: 0.15, unit: '1', source: 'assumed: equivalent conicity of worn ICF wheels
+      (new 1:20 cone: 0.05)'}
 
 bodies:
   car_body:
-    mass: m_body
-    inertia: [I_body_x, I_body_y, I_body_z]
-    cg: [0, 0, h_body]
+    mass: m_C
+    inertia: [I_C_x, I_C_y, I_C_z]
+    cg: [0, 0, h_C]
     dofs: [z, y, roll, pitch, yaw]
   bolster_1:
-    mass: m_bolster
-    inertia: [I_bolster_x, 0, 0]
-    cg: [bogie_centre, 0, h_bolster]
+    mass: m_B
+    inertia: [I_B_x, I_B_y, I_B_z]
+    cg: [x_12, 0, h_B]
     dofs: [z, y, roll]
   bolster_2:
-    mass: m_bolster
-    inertia: [I_bolster_x, 0, 0]
-    cg: [-bogie_centre, 0, h_bolster]
+    mass: m_B
+    inertia: [I_B_x, I_B_y, I_B_z]
+    cg: [-x_12, 0, h_B]
     dofs: [z, y, roll]
   frame_1:
-    mass: m_frame
-    inertia: [I_frame_x, I_frame_y, I_frame_z]
-    cg: [bogie_centre, 0, h_frame]
+    mass: m_BF
+    inertia: [I_BF_x, I_BF_y, I_BF_z]
+    cg: [x_12, 0, h_BF]
     dofs: [z, y, roll, pitch, yaw]
   frame_2:
-    mass: m_frame
-    inertia: [I_frame_x, I_frame_y, I_frame_z]
-    cg: [-bogie_centre, 0, h_frame]
+    mass: m_BF
+    inertia: [I_BF_x, I_BF_y, I_BF_z]
+    cg: [-x_12, 0, h_BF]
     dofs: [z, y, roll, pitch, yaw]
   wheelset_1:
-    mass: m_wheelset
-    inertia: [I_wheelset_x, 0, I_wheelset_z]
-    cg: [bogie_centre + half_wheelbase, 0, h_wheelset]
+    mass: m_W
+    inertia: [I_W_x, I_W_y, I_W_z]
+    cg: [x_12 + x_46, 0, h_W]
     dofs: [z, y, roll, yaw]
   wheelset_2:
-    mass: m_wheelset
-    inertia: [I_wheelset_x, 0, I_wheelset_z]
-    cg: [bogie_centre - half_wheelbase, 0, h_wheelset]
+    mass: m_W
+    inertia: [I_W_x, I_W_y, I_W_z]
+    cg: [x_12 - x_46, 0, h_W]
     dofs: [z, y, roll, yaw]
   wheelset_3:
-    mass: m_wheelset
-    inertia: [I_wheelset_x, 0, I_wheelset_z]
-    cg: [-bogie_centre + half_wheelbase, 0, h_wheelset]
+    mass: m_W
+    inertia: [I_W_x, I_W_y, I_W_z]
+    cg: [-x_12 + x_46, 0, h_W]
     dofs: [z, y, roll, yaw]
   wheelset_4:
-    mass: m_wheelset
-    inertia: [I_wheelset_x, 0, I_wheelset_z]
-    cg: [-bogie_centre - half_wheelbase, 0, h_wheelset]
+    mass: m_W
+    inertia: [I_W_x, I_W_y, I_W_z]
+    cg: [-x_12 - x_46, 0, h_W]
     dofs: [z, y, roll, yaw]
   # massless lateral track nodes (rail head under each wheelset): first-order coordinates
-  rail_1: {mass: 0, cg: [bogie_centre + half_wheelbase, 0, 0], dofs: [y]}
-  rail_2: {mass: 0, cg: [bogie_centre - half_wheelbase, 0, 0], dofs: [y]}
-  rail_3: {mass: 0, cg: [-bogie_centre + half_wheelbase, 0, 0], dofs: [y]}
-  rail_4: {mass: 0, cg: [-bogie_centre - half_wheelbase, 0, 0], dofs: [y]}
+  rail_1: {mass: 0, cg: [x_12 + x_46, 0, 0], dofs: [y]}
+  rail_2: {mass: 0, cg: [x_12 - x_46, 0, 0], dofs: [y]}
+  rail_3: {mass: 0, cg: [-x_12 + x_46, 0, 0], dofs: [y]}
+  rail_4: {mass: 0, cg: [-x_12 - x_46, 0, 0], dofs: [y]}
 
 contacts:
-  ws1_left_z: {x: bogie_centre + half_wheelbase, y: half_gauge, direction: vertical}
-  ws1_right_z: {x: bogie_centre + half_wheelbase, y: -half_gauge, direction: vertical}
-  ws1_y: {x: bogie_centre + half_wheelbase, y: 0, direction: lateral}
-  ws2_left_z: {x: bogie_centre - half_wheelbase, y: half_gauge, direction: vertical}
-  ws2_right_z: {x: bogie_centre - half_wheelbase, y: -half_gauge, direction: vertical}
-  ws2_y: {x: bogie_centre - half_wheelbase, y: 0, direction: lateral}
-  ws3_left_z: {x: -bogie_centre + half_wheelbase, y: half_gauge, direction: vertical}
-  ws3_right_z: {x: -bogie_centre + half_wheelbase, y: -half_gauge, direction: vertical}
-  ws3_y: {x: -bogie_centre + half_wheelbase, y: 0, direction: lateral}
-  ws4_left_z: {x: -bogie_centre - half_wheelbase, y: half_gauge, direction: vertical}
-  ws4_right_z: {x: -bogie_centre - half_wheelbase, y: -half_gauge, direction: vertical}
-  ws4_y: {x: -bogie_centre - half_wheelbase, y: 0, direction: lateral}
+  ws1_left_z: {x: x_12 + x_46, y: half_gauge, direction: vertical}
+  ws1_right_z: {x: x_12 + x_46, y: -half_gauge, direction: vertical}
+  ws1_y: {x: x_12 + x_46, y: 0, direction: lateral}
+  ws2_left_z: {x: x_12 - x_46, y: half_gauge, direction: vertical}
+  ws2_right_z: {x: x_12 - x_46, y: -half_gauge, direction: vertical}
+  ws2_y: {x: x_12 - x_46, y: 0, direction: lateral}
+  ws3_left_z: {x: -x_12 + x_46, y: half_gauge, direction: vertical}
+  ws3_right_z: {x: -x_12 + x_46, y: -half_gauge, direction: vertical}
+  ws3_y: {x: -x_12 + x_46, y: 0, direction: lateral}
+  ws4_left_z: {x: -x_12 - x_46, y: half_gauge, direction: vertical}
+  ws4_right_z: {x: -x_12 - x_46, y: -half_gauge, direction: vertical}
+  ws4_y: {x: -x_12 - x_46, y: 0, direction: lateral}
 
 anchors:
-  axle_boxes: &axle_boxes
-    - [frame_1, wheelset_1, [bogie_centre + half_wheelbase, d_primary, h_wheelset]]
-    - [frame_1, wheelset_1, [bogie_centre + half_wheelbase, -d_primary, h_wheelset]]
-    - [frame_1, wheelset_2, [bogie_centre - half_wheelbase, d_primary, h_wheelset]]
-    - [frame_1, wheelset_2, [bogie_centre - half_wheelbase, -d_primary, h_wheelset]]
-    - [frame_2, wheelset_3, [-bogie_centre + half_wheelbase, d_primary, h_wheelset]]
-    - [frame_2, wheelset_3, [-bogie_centre + half_wheelbase, -d_primary, h_wheelset]]
-    - [frame_2, wheelset_4, [-bogie_centre - half_wheelbase, d_primary, h_wheelset]]
-    - [frame_2, wheelset_4, [-bogie_centre - half_wheelbase, -d_primary, h_wheelset]]
-  bolster_springs: &bolster_springs
-    - [bolster_1, frame_1, [bogie_centre, d_secondary, h_secondary]]
-    - [bolster_1, frame_1, [bogie_centre, -d_secondary, h_secondary]]
-    - [bolster_2, frame_2, [-bogie_centre, d_secondary, h_secondary]]
-    - [bolster_2, frame_2, [-bogie_centre, -d_secondary, h_secondary]]
+  axle_boxes: &axle_boxes       # one per side of each wheel axle, at t_W
+    - [frame_1, wheelset_1, [x_12 + x_46, t_W, h_W]]
+    - [frame_1, wheelset_1, [x_12 + x_46, -t_W, h_W]]
+    - [frame_1, wheelset_2, [x_12 - x_46, t_W, h_W]]
+    - [frame_1, wheelset_2, [x_12 - x_46, -t_W, h_W]]
+    - [frame_2, wheelset_3, [-x_12 + x_46, t_W, h_W]]
+    - [frame_2, wheelset_3, [-x_12 + x_46, -t_W, h_W]]
+    - [frame_2, wheelset_4, [-x_12 - x_46, t_W, h_W]]
+    - [frame_2, wheelset_4, [-x_12 - x_46, -t_W, h_W]]
+  secondary_sides: &secondary_sides   # one per side of each bolster, at t_B
+    - [bolster_1, frame_1, [x_12, t_B, h_secondary]]
+    - [bolster_1, frame_1, [x_12, -t_B, h_secondary]]
+    - [bolster_2, frame_2, [-x_12, t_B, h_secondary]]
+    - [bolster_2, frame_2, [-x_12, -t_B, h_secondary]]
+  secondary_springs: &secondary_springs   # "1/4 part": two springs on each side of a bolster
+    - [bolster_1, frame_1, [x_12, t_B, h_secondary]]
+    - [bolster_1, frame_1, [x_12, t_B, h_secondary]]
+    - [bolster_1, frame_1, [x_12, -t_B, h_secondary]]
+    - [bolster_1, frame_1, [x_12, -t_B, h_secondary]]
+    - [bolster_2, frame_2, [-x_12, t_B, h_secondary]]
+    - [bolster_2, frame_2, [-x_12, t_B, h_secondary]]
+    - [bolster_2, frame_2, [-x_12, -t_B, h_secondary]]
+    - [bolster_2, frame_2, [-x_12, -t_B, h_secondary]]
+  side_bearers: &side_bearers   # car body on bolster, one per side at t_C
+    - [car_body, bolster_1, [x_12, t_C, h_body_bolster]]
+    - [car_body, bolster_1, [x_12, -t_C, h_body_bolster]]
+    - [car_body, bolster_2, [-x_12, t_C, h_body_bolster]]
+    - [car_body, bolster_2, [-x_12, -t_C, h_body_bolster]]
 
 connections:
   track_vertical:
     direction: [0, 0, 1]
-    stiffness: k_tz
-    damping: c_tz
+    stiffness: k_R_z
+    damping: c_R_z
     elements:
-      - [wheelset_1, ws1_left_z, [bogie_centre + half_wheelbase, half_gauge, 0]]
-      - [wheelset_1, ws1_right_z, [bogie_centre + half_wheelbase, -half_gauge, 0]]
-      - [wheelset_2, ws2_left_z, [bogie_centre - half_wheelbase, half_gauge, 0]]
-      - [wheelset_2, ws2_right_z, [bogie_centre - half_wheelbase, -half_gauge, 0]]
-      - [wheelset_3, ws3_left_z, [-bogie_centre + half_wheelbase, half_gauge, 0]]
-      - [wheelset_3, ws3_right_z, [-bogie_centre + half_wheelbase, -half_gauge, 0]]
-      - [wheelset_4, ws4_left_z, [-bogie_centre - half_wheelbase, half_gauge, 0]]
-      - [wheelset_4, ws4_right_z, [-bogie_centre - half_wheelbase, -half_gauge, 0]]
+      - [wheelset_1, ws1_left_z, [x_12 + x_46, half_gauge, 0]]
+      - [wheelset_1, ws1_right_z, [x_12 + x_46, -half_gauge, 0]]
+      - [wheelset_2, ws2_left_z, [x_12 - x_46, half_gauge, 0]]
+      - [wheelset_2, ws2_right_z, [x_12 - x_46, -half_gauge, 0]]
+      - [wheelset_3, ws3_left_z, [-x_12 + x_46, half_gauge, 0]]
+      - [wheelset_3, ws3_right_z, [-x_12 + x_46, -half_gauge, 0]]
+      - [wheelset_4, ws4_left_z, [-x_12 - x_46, half_gauge, 0]]
+      - [wheelset_4, ws4_right_z, [-x_12 - x_46, -half_gauge, 0]]
   track_lateral:
     direction: [0, 1, 0]
-    stiffness: k_ty
-    damping: c_ty
+    stiffness: k_R_y
+    damping: c_R_y
     elements:
-      - [rail_1, ws1_y, [bogie_centre + half_wheelbase, 0, 0]]
-      - [rail_2, ws2_y, [bogie_centre - half_wheelbase, 0, 0]]
-      - [rail_3, ws3_y, [-bogie_centre + half_wheelbase, 0, 0]]
-      - [rail_4, ws4_y, [-bogie_centre - half_wheelbase, 0, 0]]
+      - [rail_1, ws1_y, [x_12 + x_46, 0, 0]]
+      - [rail_2, ws2_y, [x_12 - x_46, 0, 0]]
+      - [rail_3, ws3_y, [-x_12 + x_46, 0, 0]]
+      - [rail_4, ws4_y, [-x_12 - x_46, 0, 0]]
   primary_vertical:
     direction: [0, 0, 1]
-    stiffness: k_pz
-    damping: c_pz
+    stiffness: k_BFWA_z
+    damping: c_BFWA_z
     elements: *axle_boxes
   primary_lateral:
     direction: [0, 1, 0]
-    stiffness: k_py
-    damping: c_py
+    stiffness: k_BFWA_y
+    damping: c_BFWA_y
     elements: *axle_boxes
   primary_longitudinal:
     direction: [1, 0, 0]
     stiffness: k_px
     elements: *axle_boxes
-  secondary_vertical:
+  secondary_vertical_springs:
     direction: [0, 0, 1]
-    stiffness: k_sz
-    damping: c_sz
-    elements: *bolster_springs
-  secondary_lateral:
-    direction: [0, 1, 0]
-    stiffness: k_sy
-    damping: c_sy
-    elements: *bolster_springs
-  side_bearers_vertical:
+    stiffness: k_BBF_z
+    elements: *secondary_springs
+  secondary_vertical_dampers:
     direction: [0, 0, 1]
-    stiffness: k_pivot_z
-    elements:
-      - [car_body, bolster_1, [bogie_centre, d_side_bearer, h_pivot]]
-      - [car_body, bolster_1, [bogie_centre, -d_side_bearer, h_pivot]]
-      - [car_body, bolster_2, [-bogie_centre, d_side_bearer, h_pivot]]
-      - [car_body, bolster_2, [-bogie_centre, -d_side_bearer, h_pivot]]
-  centre_pivot_lateral:
+    stiffness: 0.0
+    damping: c_BBF_z
+    elements: *secondary_sides
+  secondary_lateral_springs:
     direction: [0, 1, 0]
-    stiffness: k_pivot_y
-    elements:
-      - [car_body, bolster_1, [bogie_centre, 0, h_pivot]]
-      - [car_body, bolster_2, [-bogie_centre, 0, h_pivot]]
+    stiffness: k_BBF_y
+    elements: *secondary_springs
+  secondary_lateral_dampers:
+    direction: [0, 1, 0]
+    stiffness: 0.0
+    damping: c_BBF_y
+    elements: *secondary_sides
+  body_bolster_vertical:
+    direction: [0, 0, 1]
+    stiffness: k_CB_z
+    damping: c_CB_z
+    elements: *side_bearers
+  body_bolster_lateral:
+    direction: [0, 1, 0]
+    stiffness: k_CB_y
+    damping: c_CB_y
+    elements: *side_bearers
   side_bearers_yaw_friction:
     direction: [1, 0, 0]
     stiffness: 0.0
     damping: c_side_bearer_x
     elements:
-      - [car_body, frame_1, [bogie_centre, d_side_bearer, h_pivot]]
-      - [car_body, frame_1, [bogie_centre, -d_side_bearer, h_pivot]]
-      - [car_body, frame_2, [-bogie_centre, d_side_bearer, h_pivot]]
-      - [car_body, frame_2, [-bogie_centre, -d_side_bearer, h_pivot]]
+      - [car_body, frame_1, [x_12, t_C, h_body_bolster]]
+      - [car_body, frame_1, [x_12, -t_C, h_body_bolster]]
+      - [car_body, frame_2, [-x_12, t_C, h_body_bolster]]
+      - [car_body, frame_2, [-x_12, -t_C, h_body_bolster]]
 
 wheel_rail:
   f11: shear_modulus * contact_area_ab * C11                   # N
@@ -262,5 +321,6 @@ wheel_rail:
 
 points:
   floor_centre: {body: car_body, at: [0, 0, h_floor]}
-  floor_bogie_1: {body: car_body, at: [bogie_centre, 0, h_floor]}
-  floor_bogie_2: {body: car_body, at: [-bogie_centre, 0, h_floor]}
+  floor_bogie_1: {body: car_body, at: [x_12, 0, h_floor]}
+  floor_bogie_2: {body: car_body, at: [-x_12, 0, h_floor]}
+  car_body_cg: {body: car_body, at: [0, 0, h_C]}   # the seed's evaluation point

@@ -1,128 +1,162 @@
-# Auto-rickshaw (three-wheeler, Bajaj RE class), 9 DoF.
+# Auto-rickshaw (three-wheeler): the seed study's three-wheel vehicle, 9 DoF.
 #
-# The seed study's Table 5 (its three-wheeler parameters) was not available to us: every number
-# says where it comes from. "public" = manufacturer's published dimensions of the Bajaj RE
-# class (wheelbase ~2.0 m, rear track ~1.15 m, 4.00-8 tyres, GVW ~670 kg with driver and three
-# passengers); "assumed" = our choice with the argument. Override with the seed's values, e.g.
-#   load_vehicle('three_wheeler', overrides={'parameters.k_front': 2.0e4})
+# Every value of the seed's Table 5 is used as printed, in SI units, with `source: seed Table 5`.
+# The seed's DoFs: sprung mass (z, y, roll, pitch, yaw); front steering assembly (vertical, and
+# rotation about the steering axis inclined by alpha_s), which carries the front tyre's mass
+# ("the mass of front tyre is included in front steering mass"); two rear unsprung masses (z),
+# each the mass of one rear wheel ("total rear tire mass is the same as rear unsprung mass").
+# What the seed does not give (c.g. position and height, trail, tyre lateral properties, the
+# driver's hold on the handlebar, the seats) is marked `assumed:` with its argument.
+# Override any value by its dotted key, e.g.
+#   load_vehicle('three_wheeler', overrides={'parameters.k_fs': 2.0e4})
 # Frame: REP-103, z = 0 at road level, x = 0 under the sprung-mass c.g.
+version: 1
 name: three_wheeler
 kind: road
 description: >-
-  Auto-rickshaw, 9 DoF: sprung mass (z, y, roll, pitch, yaw); front steering assembly riding on
-  the sprung mass (suspension travel z, steering rotation about the axis inclined 20 deg from
-  vertical); two rear unsprung masses (z). Tyres as spring-dampers: vertical to the road input,
-  lateral to the ground (roads give no lateral input).
+  Auto-rickshaw of the seed study (its Table 5), 9 DoF: sprung mass (z, y, roll, pitch, yaw);
+  front steering assembly riding on the sprung mass (suspension travel z, steering rotation
+  about the axis inclined 20 deg from vertical); two rear unsprung masses (z). Tyres as
+  spring-dampers: vertical to the road input, lateral to the ground (roads give no lateral
+  input).
 default_point: passenger_seat
 default_profile: indian_road_ramji
 
 parameters:
-  g: 9.81
-  wheelbase: 2.0            # m, public (Bajaj RE class)
-  rear_track: 1.15          # m, public (Bajaj RE class)
-  a_front: 1.35             # m, c.g. to front axle; assumed: the seed gives no c.g.; engine
-                            #   and three passengers over the rear axle put ~2/3 of the loaded
-                            #   weight on it (rear share b/L = 0.325 front), as weighed on such
-                            #   vehicles
-  b_rear: wheelbase - a_front  # m, c.g. to rear axle
-  h_cg: 0.65                # m, assumed: loaded c.g. height (floor ~0.35 m, seated passengers)
-  alpha: radians(20)        # rad, steering-axis inclination from vertical (seed study)
-  trail: 0.05               # m, assumed: ground trail of the steering axis
-  r_wheel: 0.21             # m, 4.00-8 tyre loaded radius (public tyre size)
-  m_total: 670.0            # kg, public: gross vehicle weight, driver + 3 passengers
-  m_steering: 30.0          # kg, assumed: front wheel, hub, fork, trailing link, handlebar
-  m_rear_wheel: 30.0        # kg, assumed: wheel, brake drum, share of the swing arm
-  m_sprung: m_total - m_steering - 2 * m_rear_wheel  # kg
-  I_x: m_sprung * (1.3 ** 2 + 1.2 ** 2) / 12  # kg m^2, assumed: uniform box 2.6 x 1.3 x 1.2 m
-  I_y: m_sprung * (2.6 ** 2 + 1.2 ** 2) / 12  # kg m^2, same box
-  I_z: m_sprung * (2.6 ** 2 + 1.3 ** 2) / 12  # kg m^2, same box
-  I_steer: 1.2              # kg m^2, assumed: wheel and fork about the steering axis
-  # suspension: chosen from the static load for the body frequencies of small vehicles
-  k_front: 2.3e4            # N/m, assumed: 1.8 Hz front bounce under the 182 kg front share
-  c_front: 1.2e3            # N s/m, assumed: damping ratio ~0.3
-  k_rear: 2.5e4             # N/m per side, assumed: 1.8 Hz under the 189 kg rear share per side
-  c_rear: 1.3e3             # N s/m per side, assumed: damping ratio ~0.3
-  k_tyre: 1.5e5             # N/m, assumed: 4.00-8 tyre at ~2.5 bar (small-tyre range 1-2e5)
-  c_tyre: 100.0             # N s/m, assumed: small tyre hysteresis
-  cornering_stiffness: 1.2e4  # N/rad per tyre, assumed: small-tyre range (1-3e4 N/rad)
-  reference_speed: 8.3    # m/s (30 km/h), assumed: typical speed of the vehicle in town
-  c_tyre_lateral: cornering_stiffness / reference_speed  # N s/m, a speed-independent stand-in
-                            #   for the tyre's slip damping C_alpha / V at the reference speed
-  k_tyre_lateral: 0.6 * k_tyre  # N/m, assumed: the seed gives none; lateral/vertical tyre
-                            #   stiffness ratio 0.5-0.7 is usual for bias-ply tyres
-  k_steer: 200.0            # N m/rad, assumed: driver's arms holding the handlebar
-  c_steer: 10.0             # N m s/rad, assumed
-  x_front: a_front
-  x_rear: -b_rear
+  g: {value: 9.81, unit: m/s^2, source: standard gravity}
+  # --- masses and inertias (seed Table 5)
+  m_v: {value: 532.0, unit: kg, source: 'seed Table 5: total mass (= m_s + m_fs + m_ft + 2 m_rt)'}
+  m_s: {value: 493.0, unit: kg, source: 'seed Table 5: sprung mass'}
+  m_fs: {value: 12.5, unit: kg, source: 'seed Table 5: front steering mass'}
+  m_ft: {value: 8.5, unit: kg, source: 'seed Table 5: mass of front wheel'}
+  m_rt: {value: 9.0, unit: kg, source: 'seed Table 5: mass of a single rear wheel'}
+  I_s_x: {value: 182.0, unit: kg m^2, source: 'seed Table 5: roll inertia of sprung mass'}
+  I_s_y: {value: 170.0, unit: kg m^2, source: 'seed Table 5: pitch inertia of sprung mass'}
+  I_s_z: {value: 163.0, unit: kg m^2, source: 'seed Table 5: yaw inertia of sprung mass'}
+  I_fs_x: {value: 1.9, unit: kg m^2, source: 'seed Table 5: roll inertia of front steering mass'}
+  I_fs_y: {value: 1.07, unit: kg m^2, source: 'seed Table 5: pitch inertia of front steering
+      mass'}
+  I_fs_z: {value: 1.3, unit: kg m^2, source: 'seed Table 5: yaw inertia of front steering mass'}
+  m_steering: {value: m_fs + m_ft, unit: kg, source: 'derived: the steering body carries the
+      front tyre (seed)'}
+  # --- suspension and tyres (seed Table 5)
+  k_fs: {value: 3.27e4, unit: N/m, source: 'seed Table 5 (32.7 kN/m): front suspension'}
+  c_fs: {value: 3500.0, unit: N s/m, source: 'seed Table 5: front suspension damping'}
+  k_ft: {value: 2.38e5, unit: N/m, source: 'seed Table 5 (238 kN/m): front tyre'}
+  c_ft: {value: 557.0, unit: N s/m, source: 'seed Table 5: front tyre damping'}
+  k_ru: {value: 4.98e4, unit: N/m, source: 'seed Table 5 (49.8 kN/m, 1/2 part): rear suspension,
+      per side'}
+  c_ru: {value: 2200.0, unit: N s/m, source: 'seed Table 5 (1/2 part): rear suspension damping,
+      per side'}
+  k_rt: {value: 2.5e5, unit: N/m, source: 'seed Table 5 (250 kN/m): rear tyre, per tyre'}
+  c_rt: {value: 436.0, unit: N s/m, source: 'seed Table 5: rear tyre damping, per tyre'}
+  # --- geometry (seed Table 5)
+  X: {value: 2.0, unit: m, source: 'seed Table 5: wheel base'}
+  Y: {value: 1.15, unit: m, source: 'seed Table 5: wheel gauge (rear track)'}
+  r_w: {value: 0.205, unit: m, source: 'seed Table 5: radius of front and rear wheels'}
+  alpha_s: {value: radians(20), unit: rad, source: 'seed Table 5 (20 deg): steering axis
+      inclination from vertical'}
+  # --- what the seed does not give
+  a_front: {value: 1.35, unit: m, source: 'assumed: c.g. to front axle; the seed gives no c.g.;
+      engine and the passengers over the rear axle put about 2/3 of the weight on it
+      (front share b/L = 0.325)'}
+  b_rear: {value: X - a_front, unit: m, source: 'derived: c.g. to rear axle'}
+  h_cg: {value: 0.65, unit: m, source: 'assumed: loaded c.g. height (floor ~0.35 m, seated
+      passengers)'}
+  trail: {value: 0.05, unit: m, source: 'assumed: ground trail of the steering axis'}
+  cornering_stiffness: {value: 1.2e4, unit: N/rad, source: 'assumed: per tyre, small-tyre range
+      (1-3e4 N/rad)'}
+  reference_speed: {value: 8.3, unit: m/s, source: 'assumed: 30 km/h, a typical town speed'}
+  c_tyre_lateral: {value: cornering_stiffness / reference_speed, unit: N s/m, source: 'assumed:
+      a speed-independent stand-in for the slip damping C_alpha / V at the reference speed'}
+  lateral_ratio: {value: 0.6, unit: '1', source: 'assumed: lateral/vertical tyre stiffness,
+      0.5-0.7 for bias-ply tyres; the seed gives no lateral tyre stiffness'}
+  k_steer: {value: 200.0, unit: N m/rad, source: 'assumed: the driver''s arms holding the
+      handlebar'}
+  c_steer: {value: 10.0, unit: N m s/rad, source: assumed}
+  x_front: {value: a_front, unit: m, source: derived}
+  x_rear: {value: -b_rear, unit: m, source: derived}
 
 bodies:
   sprung:
-    mass: m_sprung
-    inertia: [I_x, I_y, I_z]
+    mass: m_s
+    inertia: [I_s_x, I_s_y, I_s_z]
     cg: [0, 0, h_cg]
     dofs: [z, y, roll, pitch, yaw]
   steering:
     parent: sprung
     mass: m_steering
-    inertia: [I_steer / 2, I_steer, I_steer]
-    cg: [x_front, 0, r_wheel]
+    inertia: [I_fs_x, I_fs_y, I_fs_z]
+    cg: [x_front, 0, r_w]           # assumed: at the wheel centre (wheel and fork dominate)
     dofs:
       - z
-      - {name: steer, rotation_axis: [-sin(alpha), 0, cos(alpha)], through: [x_front + trail, 0, 0]}
+      - {name: steer, rotation_axis: [-sin(alpha_s), 0, cos(alpha_s)],
+         through: [x_front + trail, 0, 0]}
   rear_left:
-    mass: m_rear_wheel
+    mass: m_rt
     inertia: [0, 0, 0]
-    cg: [x_rear, rear_track / 2, r_wheel]
+    cg: [x_rear, Y / 2, r_w]
     dofs: [z]
   rear_right:
-    mass: m_rear_wheel
+    mass: m_rt
     inertia: [0, 0, 0]
-    cg: [x_rear, -rear_track / 2, r_wheel]
+    cg: [x_rear, -Y / 2, r_w]
     dofs: [z]
 
 contacts:
   front_z: {x: x_front, y: 0, direction: vertical}
-  rear_left_z: {x: x_rear, y: rear_track / 2, direction: vertical}
-  rear_right_z: {x: x_rear, y: -rear_track / 2, direction: vertical}
+  rear_left_z: {x: x_rear, y: Y / 2, direction: vertical}
+  rear_right_z: {x: x_rear, y: -Y / 2, direction: vertical}
 
 connections:
   front_suspension:
     direction: [0, 0, 1]
-    stiffness: k_front
-    damping: c_front
+    stiffness: k_fs
+    damping: c_fs
     elements:
-      - [steering, sprung, [x_front, 0, r_wheel]]
+      - [steering, sprung, [x_front, 0, r_w]]
   rear_suspension:
     direction: [0, 0, 1]
-    stiffness: k_rear
-    damping: c_rear
+    stiffness: k_ru
+    damping: c_ru
     elements:
-      - [rear_left, sprung, [x_rear, rear_track / 2, r_wheel]]
-      - [rear_right, sprung, [x_rear, -rear_track / 2, r_wheel]]
+      - [rear_left, sprung, [x_rear, Y / 2, r_w]]
+      - [rear_right, sprung, [x_rear, -Y / 2, r_w]]
   steering_hold:
     rotational: true
-    direction: [-sin(alpha), 0, cos(alpha)]
+    direction: [-sin(alpha_s), 0, cos(alpha_s)]
     stiffness: k_steer
     damping: c_steer
     elements:
-      - [steering, sprung, [x_front, 0, r_wheel]]
-  tyre_vertical:
+      - [steering, sprung, [x_front, 0, r_w]]
+  front_tyre_vertical:
     direction: [0, 0, 1]
-    stiffness: k_tyre
-    damping: c_tyre
+    stiffness: k_ft
+    damping: c_ft
     elements:
       - [steering, front_z, [x_front, 0, 0]]
-      - [rear_left, rear_left_z, [x_rear, rear_track / 2, 0]]
-      - [rear_right, rear_right_z, [x_rear, -rear_track / 2, 0]]
-  tyre_lateral:             # rear wheels follow the sprung mass laterally (rigid swing arms)
+  rear_tyres_vertical:
+    direction: [0, 0, 1]
+    stiffness: k_rt
+    damping: c_rt
+    elements:
+      - [rear_left, rear_left_z, [x_rear, Y / 2, 0]]
+      - [rear_right, rear_right_z, [x_rear, -Y / 2, 0]]
+  front_tyre_lateral:
     direction: [0, 1, 0]
-    stiffness: k_tyre_lateral
+    stiffness: lateral_ratio * k_ft
     damping: c_tyre_lateral
     elements:
       - [steering, ground, [x_front, 0, 0]]
-      - [sprung, ground, [x_rear, rear_track / 2, 0]]
-      - [sprung, ground, [x_rear, -rear_track / 2, 0]]
+  rear_tyres_lateral:           # rear wheels follow the sprung mass laterally (rigid swing arms)
+    direction: [0, 1, 0]
+    stiffness: lateral_ratio * k_rt
+    damping: c_tyre_lateral
+    elements:
+      - [sprung, ground, [x_rear, Y / 2, 0]]
+      - [sprung, ground, [x_rear, -Y / 2, 0]]
 
 points:
   passenger_seat: {body: sprung, at: [x_rear + 0.15, 0, 0.75]}   # assumed: rear bench
   driver_seat: {body: sprung, at: [x_front - 0.55, 0, 0.80]}     # assumed: behind the handlebar
+  sprung_cg: {body: sprung, at: [0, 0, h_cg]}                   # the seed's evaluation point

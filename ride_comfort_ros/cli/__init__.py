@@ -17,6 +17,7 @@ COMMAND_MODULES = (
     'evaluate',
     'report',
     'roughness',
+    'vehicle',
     'modes',
     'analyze',
     'simulate',

@@ -25,7 +25,7 @@ def add_vehicle_arguments(parser: argparse.ArgumentParser) -> None:
                              'YAML path')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help='override a value of the description by dotted key, e.g. '
-                             'parameters.k_sz=7e5 (repeatable)')
+                             'parameters.k_BBF_z=7e5 (repeatable)')
 
 
 def parse_overrides(items) -> dict:

@@ -187,7 +187,7 @@ def load_vehicle(name_or_path, *, overrides: dict | None = None) -> VehicleModel
     name_or_path : str, Path or dict
         Shipped name, path of a YAML file, or an already parsed description.
     overrides : dict, optional
-        Dotted keys into the description, e.g. ``{'parameters.k_sz': 4.0e5}``.
+        Dotted keys into the description, e.g. ``{'parameters.k_BBF_z': 4.0e5}``.
     """
     raw = name_or_path if isinstance(name_or_path, dict) \
         else read_vehicle_description(name_or_path)

@@ -4,12 +4,15 @@ Layout (every number may be an expression over ``parameters``, see
 :mod:`ride_comfort_ros.vehicles.expressions`; positions are in the vehicle frame, REP-103,
 metres, with z = 0 at rail/road level)::
 
+    version: 1                    # the layout's version (SCHEMA_VERSION)
     name: quarter_car
     kind: road                    # 'rail' or 'road'
     description: free text
     default_point: seat
     default_profile: iso8608_c    # a roughness profile name
-    parameters: {m_s: 250.0, ...} # named numbers, each with its source in a comment
+    parameters:                   # named numbers, in order (a parameter may use earlier ones)
+      m_s: {value: 250.0, unit: kg, source: 'seed Table 6'}   # a number with its unit and source
+      k_s: 16000.0                # or a bare number or expression (unit and source unknown)
     bodies:
       sprung:
         mass: m_s                 # kg; 0 makes a massless node (first-order coordinates)
@@ -34,7 +37,9 @@ metres, with z = 0 at rail/road level)::
 
 Overrides are dotted keys into this layout, applied before validation, e.g.
 ``{'parameters.k_s': 2.0e4}`` or ``{'connections.suspension.damping': 1500.0}``; the key
-must already exist, so a typing error is reported, never silently ignored.
+must already exist, so a typing error is reported, never silently ignored. A parameter given
+with its unit and source keeps its unit when overridden, and its source becomes
+``'override'``.
 """
 
 import copy
@@ -48,11 +53,26 @@ from ride_comfort_ros.vehicles.expressions import evaluate_number
 
 GROUND = 'ground'
 KINDS = ('rail', 'road')
-TOP_LEVEL_KEYS = ('name', 'kind', 'description', 'default_point', 'default_profile', 'gravity',
+SCHEMA_VERSION = 1
+TOP_LEVEL_KEYS = ('version', 'name', 'kind', 'description', 'default_point', 'default_profile', 'gravity',
                   'parameters', 'bodies', 'contacts', 'connections', 'wheel_rail', 'points',
                   'sources', 'anchors')  # anchors: a place for YAML &anchors, not read
 TRANSLATIONS = {'x': (1.0, 0.0, 0.0), 'y': (0.0, 1.0, 0.0), 'z': (0.0, 0.0, 1.0)}
 ROTATIONS = {'roll': (1.0, 0.0, 0.0), 'pitch': (0.0, 1.0, 0.0), 'yaw': (0.0, 0.0, 1.0)}
+
+
+PARAMETER_KEYS = ('value', 'unit', 'source')
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A named number of a description: its SI value, unit, source and how it was written."""
+
+    name: str
+    value: float
+    unit: str | None
+    source: str | None
+    expression: str
 
 
 @dataclass(frozen=True)
@@ -141,6 +161,7 @@ class VehicleSpec:
     default_profile: str
     wheel_rail: WheelRailSpec | None = None
     sources: dict = field(default_factory=dict)
+    parameter_table: tuple = ()  # of Parameter, in the order of the description
 
 
 def apply_overrides(raw: dict, overrides: dict | None) -> dict:
@@ -170,10 +191,18 @@ def apply_overrides(raw: dict, overrides: dict | None) -> dict:
                     f'override {dotted!r}: {".".join(parts[:depth])!r} is a value, '
                     f'not a mapping')
             if last:
-                node[key] = value
+                node[key] = _overridden(node[key], value) \
+                    if depth == 1 and parts[0] == 'parameters' else value
             else:
                 node = node[key]
     return result
+
+
+def _overridden(old, value):
+    """A parameter entry with its value replaced: a unit given beside the old value stays."""
+    if isinstance(old, dict) and not isinstance(value, dict):
+        return {**old, 'value': value, 'source': 'override'}
+    return value
 
 
 def parse_vehicle(raw: dict, *, overrides: dict | None = None) -> VehicleSpec:
@@ -187,15 +216,21 @@ def parse_vehicle(raw: dict, *, overrides: dict | None = None) -> VehicleSpec:
     if not isinstance(raw, dict):
         raise VehicleModelError(f'vehicle description: expected a mapping, got {type(raw)}')
     raw = apply_overrides(raw, overrides)
-    _require_keys(raw, ('name', 'kind', 'bodies', 'points', 'default_point'), 'vehicle')
+    _require_keys(raw, ('version', 'name', 'kind', 'bodies', 'points', 'default_point'),
+                  'vehicle')
     unknown = [key for key in raw if key not in TOP_LEVEL_KEYS]
     if unknown:
         raise VehicleModelError(
             f'vehicle: unknown top-level key(s) {unknown}; expected some of {TOP_LEVEL_KEYS}')
+    if raw['version'] != SCHEMA_VERSION or isinstance(raw['version'], bool):
+        raise VehicleModelError(
+            f'version: this package reads vehicle descriptions of version {SCHEMA_VERSION}, '
+            f'got {raw["version"]!r}')
     kind = raw['kind']
     if kind not in KINDS:
         raise VehicleModelError(f'kind: expected one of {KINDS}, got {kind!r}')
-    names = _evaluate_parameters(raw.get('parameters') or {})
+    parameter_table = _evaluate_parameters(raw.get('parameters') or {})
+    names = {parameter.name: parameter.value for parameter in parameter_table}
     gravity = _number(raw.get('gravity', names.get('g', 9.81)), names, 'gravity')
     bodies = _parse_bodies(_mapping(raw['bodies'], 'bodies'), names)
     body_names = {body.name for body in bodies}
@@ -223,7 +258,7 @@ def parse_vehicle(raw: dict, *, overrides: dict | None = None) -> VehicleSpec:
         gravity=gravity, parameters=names, bodies=bodies, contacts=contacts,
         connections=connections, points=points, default_point=default_point,
         default_profile=str(raw.get('default_profile', '')), wheel_rail=wheel_rail,
-        sources=dict(raw.get('sources') or {}))
+        sources=dict(raw.get('sources') or {}), parameter_table=parameter_table)
 
 
 def _require_keys(mapping, keys, where):
@@ -259,11 +294,27 @@ def _vector(value, names, where, *, unit=False) -> np.ndarray:
     return vector
 
 
-def _evaluate_parameters(raw_parameters) -> dict:
-    names = {}
-    for key, value in _mapping(raw_parameters, 'parameters').items():
-        names[str(key)] = _number(value, names, f'parameters.{key}')
-    return names
+def _evaluate_parameters(raw_parameters) -> tuple:
+    """Every parameter, evaluated in order: a number, an expression, or {value, unit, source}."""
+    names, table = {}, []
+    for key, entry in _mapping(raw_parameters, 'parameters').items():
+        where = f'parameters.{key}'
+        unit = source = None
+        if isinstance(entry, dict):
+            unknown = [name for name in entry if name not in PARAMETER_KEYS]
+            if unknown or 'value' not in entry:
+                raise VehicleModelError(
+                    f'{where}: a parameter mapping has the keys {list(PARAMETER_KEYS)} '
+                    f'(value required), got {list(entry)}')
+            unit, source = entry.get('unit'), entry.get('source')
+            for label, text in (('unit', unit), ('source', source)):
+                if text is not None and not isinstance(text, str):
+                    raise VehicleModelError(f'{where}.{label}: expected text, got {text!r}')
+            entry = entry['value']
+        value = _number(entry, names, where)
+        names[str(key)] = value
+        table.append(Parameter(str(key), value, unit, source, str(entry)))
+    return tuple(table)
 
 
 def _parse_bodies(raw_bodies, names) -> tuple:

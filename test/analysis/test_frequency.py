@@ -19,7 +19,7 @@ from ride_comfort_ros.vehicles import load_vehicle
 M_S, M_U, K_S, C_S, K_T, C_T = 250.0, 35.0, 16000.0, 1000.0, 160000.0, 50.0
 
 QUARTER_CAR = {
-    'name': 'quarter_car', 'kind': 'road', 'default_point': 'body',
+    'version': 1, 'name': 'quarter_car', 'kind': 'road', 'default_point': 'body',
     'bodies': {'body': {'mass': M_S, 'cg': [0, 0, 0.5], 'dofs': ['z']},
                'wheel': {'mass': M_U, 'cg': [0, 0, 0.3], 'dofs': ['z']}},
     'contacts': {'road': {'x': 0.0, 'y': 0.0}},

@@ -46,7 +46,8 @@ def test_modes_accepts_a_yaml_path_and_overrides(tmp_path, capsys):
     path = tmp_path / 'my_car.yaml'
     shutil.copy(resolve_config('vehicles', 'four_wheeler'), path)
     _, soft = run_command(['modes', '--vehicle', str(path), '--json',
-                           '--set', 'parameters.k_front=8000'], capsys)
+                           '--set', 'parameters.k_tf=2e5', '--set', 'parameters.k_tr=2e5'],
+                          capsys)
     _, stock = run_command(['modes', '--vehicle', 'four_wheeler', '--json'], capsys)
     bounce = [next(m['frequency_hz'] for m in json.loads(text)['modes']
                if m['dominant_dof'] == 'sprung.z') for text in (soft, stock)]
@@ -59,7 +60,7 @@ def test_analyze_json_has_the_evaluate_keys_at_top_level_and_per_point(capsys):
     result = json.loads(out)
     assert code == 0
     assert {'iso2631', 'sperling', 'points', 'vehicle', 'speed_kmh', 'profile'} <= set(result)
-    assert set(result['points']) == {'driver_seat', 'rear_seat'}
+    assert set(result['points']) == {'driver_seat', 'rear_seat', 'sprung_cg'}
     assert result['iso2631'] == result['points']['driver_seat']['iso2631']
     assert result['iso2631']['z']['aw'] > 0
 

@@ -5,7 +5,7 @@ import copy
 import pytest
 
 QUARTER_CAR = {
-    'name': 'quarter_car', 'kind': 'road', 'default_point': 'body',
+    'version': 1, 'name': 'quarter_car', 'kind': 'road', 'default_point': 'body',
     'parameters': {'m_s': 250.0, 'm_u': 35.0, 'k_s': 16000.0, 'c_s': 1000.0,
                    'k_t': 160000.0, 'c_t': 0.0},
     'bodies': {
@@ -23,7 +23,7 @@ QUARTER_CAR = {
 }
 
 HALF_CAR = {
-    'name': 'half_car', 'kind': 'road', 'default_point': 'centre',
+    'version': 1, 'name': 'half_car', 'kind': 'road', 'default_point': 'centre',
     'parameters': {'m': 1200.0, 'I_y': 1800.0, 'a': 1.1, 'b': 1.4, 'k_f': 30000.0,
                    'k_r': 26000.0},
     'bodies': {'body': {'mass': 'm', 'inertia': [0, 'I_y', 0], 'cg': [0, 0, 0.6],
@@ -39,7 +39,7 @@ HALF_CAR = {
 }
 
 FREE_WHEELSET = {
-    'name': 'free_wheelset', 'kind': 'rail', 'default_point': 'axle',
+    'version': 1, 'name': 'free_wheelset', 'kind': 'rail', 'default_point': 'axle',
     'parameters': {'m': 1300.0, 'I_z': 750.0, 'f': 1.0e10, 'lam': 0.15, 'r0': 0.4575,
                    'b': 0.75},
     'bodies': {'wheelset': {'mass': 'm', 'inertia': [0, 0, 'I_z'], 'cg': [0, 0, 'r0'],

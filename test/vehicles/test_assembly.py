@@ -146,7 +146,7 @@ def test_an_override_changes_the_model_and_an_unknown_key_is_refused(quarter_car
 
 def test_a_seed_vehicle_override_reaches_the_matrices():
     base = load_vehicle('icf_coach')
-    stiffer = load_vehicle('icf_coach', overrides={'parameters.k_sz': 2.0e6})
+    stiffer = load_vehicle('icf_coach', overrides={'parameters.k_BBF_z': 2.0e6})
     assert not np.allclose(base.conservative_matrices()[1], stiffer.conservative_matrices()[1])
 
 

@@ -37,8 +37,9 @@ def coach():
 
 def test_coach_body_bounce_matches_secondary_and_primary_springs_in_series(coach):
     p = coach.spec.parameters
-    per_side = 1.0 / (1.0 / p['k_sz'] + 1.0 / (2 * p['k_pz']))   # one bogie side
-    sprung = p['m_body'] + 2 * p['m_bolster']                    # bolsters ride with the body
+    # one bogie side: body-bolster pad, two secondary springs, two axle boxes, in series
+    per_side = 1.0 / (1.0 / p['k_CB_z'] + 1.0 / (2 * p['k_BBF_z']) + 1.0 / (2 * p['k_BFWA_z']))
+    sprung = p['m_C'] + 2 * p['m_B']                              # bolsters ride with the body
     expected = np.sqrt(4 * per_side / sprung) / (2 * np.pi)
     bounce = [m for m in modes(coach, speed_mps=100 / 3.6) if m.dominant_dof == 'car_body.z']
     assert len(bounce) == 1
@@ -60,7 +61,7 @@ def test_coach_hunting_frequency_lies_between_rigid_bogie_and_free_wheelset(coac
     critical = critical_speed(coach)
     hunting = min(modes(coach, speed_mps=critical), key=lambda m: m.damping_ratio)
     wheelset = klingel_frequency_hz(critical, p['conicity'], p['r0'], p['b_contact'])
-    rigid_bogie = wheelset / np.sqrt(1 + (p['half_wheelbase'] / p['b_contact']) ** 2)
+    rigid_bogie = wheelset / np.sqrt(1 + (p['x_46'] / p['b_contact']) ** 2)
     assert rigid_bogie < hunting.frequency_hz < wheelset
 
 

@@ -1,0 +1,132 @@
+"""A vehicle model as assembled, in plain data: bodies, connections, parameters, static sag.
+
+:func:`vehicle_summary` is what ``ride-comfort vehicle NAME --json`` prints; it reads the
+validated description and the assembled matrices, so it shows the model that the simulation
+and the frequency-domain analysis use, not the YAML as written.
+"""
+
+from collections import defaultdict
+
+import numpy as np
+
+from ride_comfort_ros.vehicles.assembly import elongation_rows
+from ride_comfort_ros.vehicles.model import VehicleModel
+
+TRANSLATIONAL_UNITS = {'stiffness': 'N/m', 'damping': 'N s/m'}
+ROTATIONAL_UNITS = {'stiffness': 'N m/rad', 'damping': 'N m s/rad'}
+
+
+def gravity_load(model: VehicleModel) -> np.ndarray:
+    """Generalized forces (N, N m) of gravity, -m·g along z on every body's c.g."""
+    load = np.zeros(model.n_dofs)
+    for name, body in model.kinematics.bodies.items():
+        weight = np.zeros(6)
+        weight[2] = -body.mass * model.gravity
+        load += model.kinematics.body_maps[name].T @ weight
+    return load
+
+
+def static_sag(model: VehicleModel) -> np.ndarray:
+    """q (m, rad) of the static equilibrium under gravity, with the inputs at zero."""
+    _, _, stiffness, _, _ = model.matrices(1.0)   # K does not depend on the speed
+    return np.linalg.solve(stiffness, gravity_load(model))
+
+
+def static_deflections(model: VehicleModel) -> dict:
+    """Per connection group with stiffness: the static deflection under gravity (m).
+
+    Returns ``{group: {'mean', 'min', 'max'}}`` of the elements' absolute elongation along
+    their direction, and the static force the group's springs carry in all (N). Rotational
+    groups and groups without stiffness (pure dampers) carry no static load and are left out.
+    """
+    sag = static_sag(model)
+    by_group = defaultdict(list)
+    for element in model.spec.connections:
+        if element.rotational or element.stiffness == 0.0:
+            continue
+        row_q, _ = elongation_rows(model.kinematics, element)
+        by_group[_group(element.name)].append((abs(float(row_q @ sag)), element.stiffness))
+    result = {}
+    for group, entries in by_group.items():
+        deflections = [deflection for deflection, _ in entries]
+        result[group] = {
+            'mean': float(np.mean(deflections)),
+            'min': float(min(deflections)),
+            'max': float(max(deflections)),
+            'total_force_n': float(sum(d * k for d, k in entries)),
+        }
+    return result
+
+
+def vehicle_summary(model: VehicleModel) -> dict:
+    """The ``ride-comfort vehicle --json`` object of ``model`` (SI units, named in the keys)."""
+    spec = model.spec
+    return {
+        'name': model.name,
+        'kind': model.kind,
+        'description': spec.description,
+        'n_dofs': int((~model.massless_dofs).sum()),
+        'n_first_order_coordinates': int(model.massless_dofs.sum()),
+        'dof_names': list(model.dof_names),
+        'total_mass_kg': float(sum(body.mass for body in spec.bodies)),
+        'gravity_mps2': model.gravity,
+        'bodies': [_body(body) for body in spec.bodies],
+        'connections': [_connection(element) for element in spec.connections],
+        'contacts': [{'name': c.name, 'x_m': c.x, 'y_m': c.y, 'direction': c.direction}
+                     for c in spec.contacts],
+        'points': [{'name': p.name, 'body': p.body, 'at_m': list(p.position)}
+                   for p in spec.points],
+        'default_point': model.default_point,
+        'default_profile': model.default_profile,
+        'static_deflection_m': static_deflections(model),
+        'parameters': [_parameter(parameter) for parameter in spec.parameter_table],
+    }
+
+
+def _group(element_name: str) -> str:
+    return element_name.split('[', 1)[0]
+
+
+def _body(body) -> dict:
+    inertia = np.asarray(body.inertia)
+    entry = {
+        'name': body.name,
+        'mass_kg': body.mass,
+        'inertia_kg_m2': [float(v) for v in np.diag(inertia)],
+        'cg_m': [float(v) for v in body.cg],
+        'dofs': [dof.name.split('.', 1)[1] for dof in body.dofs],
+        'parent': body.parent,
+    }
+    if np.any(inertia != np.diag(np.diag(inertia))):
+        entry['inertia_tensor_kg_m2'] = inertia.tolist()
+    return entry
+
+
+def _connection(element) -> dict:
+    return {
+        'name': element.name,
+        'group': _group(element.name),
+        'between': [element.a, element.b],
+        'at_m': [float(v) for v in element.at],
+        'direction': [float(v) for v in element.direction],
+        'rotational': element.rotational,
+        'stiffness': element.stiffness,
+        'damping': element.damping,
+        'unit': ROTATIONAL_UNITS if element.rotational else TRANSLATIONAL_UNITS,
+    }
+
+
+def _parameter(parameter) -> dict:
+    entry = {'name': parameter.name, 'value': parameter.value, 'unit': parameter.unit,
+             'source': parameter.source}
+    if not _is_plain_number(parameter.expression):
+        entry['expression'] = parameter.expression
+    return entry
+
+
+def _is_plain_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
