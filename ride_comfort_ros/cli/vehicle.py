@@ -49,13 +49,13 @@ def format_summary(summary: dict) -> str:
                 if summary['n_first_order_coordinates'] else '')
              + f"), total mass {summary['total_mass_kg']:.1f} kg", '']
     lines += _bodies_table(summary['bodies'])
-    lines += [''] + _connections_table(summary['connections'])
-    lines += [''] + _deflections_table(summary['static_deflection_m'])
+    lines += ['', *_connections_table(summary['connections'])]
+    lines += ['', *_deflections_table(summary['static_deflection_m'])]
     lines += ['', 'measurement points (x, y, z in m):'] + [
         f"  {p['name']:<16} on {p['body']:<10} at ({', '.join(f'{v:.4g}' for v in p['at_m'])})"
         + ('  default' if p['name'] == summary['default_point'] else '')
         for p in summary['points']]
-    lines += [''] + _parameters_table(summary['parameters'])
+    lines += ['', *_parameters_table(summary['parameters'])]
     return '\n'.join(lines)
 
 

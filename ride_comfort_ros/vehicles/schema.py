@@ -11,7 +11,7 @@ metres, with z = 0 at rail/road level)::
     default_point: seat
     default_profile: iso8608_c    # a roughness profile name
     parameters:                   # named numbers, in order (a parameter may use earlier ones)
-      m_s: {value: 250.0, unit: kg, source: 'seed Table 6'}   # a number with its unit and source
+      m_s: {value: 250.0, unit: kg, source: 'seed Table 6'}   # with its unit and source
       k_s: 16000.0                # or a bare number or expression (unit and source unknown)
     bodies:
       sprung:

@@ -53,7 +53,8 @@ def test_the_seed_masses_add_up_to_the_totals_it_prints():
                       'wheel_rr': ['z']}),
 ])
 def test_the_seed_degrees_of_freedom(vehicle, bodies):
-    found = {body['name']: body['dofs'] for body in vehicle_summary(load_vehicle(vehicle))['bodies']}
+    summary = vehicle_summary(load_vehicle(vehicle))
+    found = {body['name']: body['dofs'] for body in summary['bodies']}
     for name, dofs in bodies.items():
         assert found[name] == dofs
 
