@@ -55,8 +55,8 @@ GROUND = 'ground'
 KINDS = ('rail', 'road')
 SCHEMA_VERSION = 1
 TOP_LEVEL_KEYS = ('version', 'name', 'kind', 'description', 'default_point', 'default_profile',
-                  'gravity', 'parameters', 'bodies', 'contacts', 'connections', 'wheel_rail', 'points',
-                  'sources', 'anchors')  # anchors: a place for YAML &anchors, not read
+                  'gravity', 'parameters', 'bodies', 'contacts', 'connections', 'wheel_rail',
+                  'points', 'sources', 'anchors')  # anchors: a place for YAML &anchors, not read
 TRANSLATIONS = {'x': (1.0, 0.0, 0.0), 'y': (0.0, 1.0, 0.0), 'z': (0.0, 0.0, 1.0)}
 ROTATIONS = {'roll': (1.0, 0.0, 0.0), 'pitch': (0.0, 1.0, 0.0), 'yaw': (0.0, 0.0, 1.0)}
 
