@@ -17,14 +17,14 @@ from ride_comfort_ros.vehicles.expressions import evaluate_number
 ])
 def test_a_bad_expression_is_refused_at_once_naming_its_key(text, message):
     # in integer arithmetic the first case would run for minutes: pytest-timeout would fail it
-    with pytest.raises(VehicleModelError, match='^parameters.h_cg: ') as error:
+    with pytest.raises(VehicleModelError, match=r'^parameters\.h_cg: ') as error:
         evaluate_number(text, {}, where='parameters.h_cg')
     assert message in str(error.value)
 
 
 @pytest.mark.parametrize('value', [10 ** 400, float('nan'), float('inf')])
 def test_a_number_that_is_not_a_finite_float_is_refused(value):
-    with pytest.raises(VehicleModelError, match='parameters.m'):
+    with pytest.raises(VehicleModelError, match=r'parameters\.m'):
         evaluate_number(value, {}, where='parameters.m')
 
 
