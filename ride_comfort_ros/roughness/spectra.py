@@ -28,6 +28,7 @@ import yaml
 from ride_comfort_ros.resources import ConfigNotFoundError, available_configs, resolve_config
 from ride_comfort_ros.roughness import units
 from ride_comfort_ros.roughness.errors import ComponentError, ProfileError, UnknownProfileError
+from ride_comfort_ros.strict_keys import check_keys
 
 SCHEMA_VERSION = 1
 KINDS = ('track', 'road')
@@ -347,6 +348,15 @@ def _is_number(value) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
+COMMON_KEYS = ('version', 'name', 'title', 'kind', 'description', 'source', 'band',
+               'components')
+KIND_KEYS = {'track': ('gauge_m',), 'road': ('lateral_coherence',)}
+BAND_KEYS = ('min', 'max', 'unit', 'source')
+COHERENCE_KEYS = ('model', 'source')
+COMPONENT_KEYS = ('model', 'sides', 'parameters', 'source')
+PARAMETER_KEYS = ('value', 'unit', 'source')
+
+
 def _parse_profile(raw: dict, path: Path) -> Profile:
     where = str(path)
     version = raw.get('version')
@@ -355,6 +365,7 @@ def _parse_profile(raw: dict, path: Path) -> Profile:
     kind = raw.get('kind')
     if kind not in KINDS:
         raise ProfileError(f'{where}: kind must be one of {KINDS}, got {kind!r}')
+    check_keys(raw, COMMON_KEYS + KIND_KEYS[kind], where='', file=where, error=ProfileError)
     band = _parse_band(raw.get('band'), where)
     components = _parse_components(raw.get('components'), kind, where)
     gauge = None
@@ -363,6 +374,9 @@ def _parse_profile(raw: dict, path: Path) -> Profile:
         gauge = _positive_number(raw.get('gauge_m', DEFAULT_GAUGE_M), f'{where}: gauge_m')
     else:
         coherence = raw.get('lateral_coherence', {'model': 'isotropic'})
+        if isinstance(coherence, dict):
+            check_keys(coherence, COHERENCE_KEYS, where='lateral_coherence', file=where,
+                       error=ProfileError)
         coherence_model = coherence.get('model') if isinstance(coherence, dict) else None
         if coherence_model not in ('isotropic', 'full'):
             raise ProfileError(
@@ -385,6 +399,7 @@ def _parse_profile(raw: dict, path: Path) -> Profile:
 def _parse_band(band, where: str) -> tuple:
     if not isinstance(band, dict):
         raise ProfileError(f'{where}: band must be a mapping with min, max and unit')
+    check_keys(band, BAND_KEYS, where='band', file=where, error=ProfileError)
     unit = band.get('unit')
     low = _positive_number(band.get('min'), f'{where}: band.min')
     high = _positive_number(band.get('max'), f'{where}: band.max')
@@ -417,6 +432,8 @@ def _parse_components(components, kind: str, where: str) -> dict:
 def _parse_component(name: str, spec, where: str) -> Component:
     if not isinstance(spec, dict):
         raise ProfileError(f'{where}: must be a mapping with model and parameters')
+    file, _, dotted = where.partition(': ')
+    check_keys(spec, COMPONENT_KEYS, where=dotted, file=file, error=ProfileError)
     model_name = spec.get('model')
     if model_name not in MODELS:
         raise ProfileError(f'{where}: model must be one of {sorted(MODELS)}, got {model_name!r}')
@@ -425,6 +442,10 @@ def _parse_component(name: str, spec, where: str) -> Component:
         raise ProfileError(f"{where}: sides must be 'one' or 'two', got {sides!r}")
     model = MODELS[model_name]
     given = spec.get('parameters', {}) or {}
+    if not isinstance(given, dict):
+        raise ProfileError(f'{where}.parameters: expected a mapping, got {given!r}')
+    check_keys(given, tuple(model.parameters), where=f'{dotted}.parameters', file=file,
+               error=ProfileError)
     missing = [key for key in model.parameters if key not in given]
     if missing:
         raise ProfileError(f'{where}: model {model_name!r} needs parameters {missing}')
@@ -434,6 +455,9 @@ def _parse_component(name: str, spec, where: str) -> Component:
 
 
 def _parameter_si(spec, kind_of_unit: str, where: str) -> float:
+    if isinstance(spec, dict):
+        file, _, dotted = where.partition(': ')
+        check_keys(spec, PARAMETER_KEYS, where=dotted, file=file, error=ProfileError)
     if not isinstance(spec, dict) or 'value' not in spec or 'unit' not in spec:
         raise ProfileError(f'{where}: must be a mapping with value, unit and source')
     factors = UNIT_FACTORS[kind_of_unit]

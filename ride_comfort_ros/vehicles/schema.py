@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ride_comfort_ros.roughness.contacts import DIRECTIONS, Contact
+from ride_comfort_ros.strict_keys import check_keys, did_you_mean
 from ride_comfort_ros.vehicles.errors import VehicleModelError
 from ride_comfort_ros.vehicles.expressions import evaluate_number
 
@@ -57,6 +58,15 @@ SCHEMA_VERSION = 1
 TOP_LEVEL_KEYS = ('version', 'name', 'kind', 'description', 'default_point', 'default_profile',
                   'gravity', 'parameters', 'bodies', 'contacts', 'connections', 'wheel_rail',
                   'points', 'sources', 'anchors')  # anchors: a place for YAML &anchors, not read
+BODY_KEYS = ('mass', 'inertia', 'cg', 'dofs', 'parent')
+GENERAL_DOF_KEYS = ('name', 'rotation_axis', 'translation_axis', 'through')
+CONTACT_KEYS = ('x', 'y', 'direction')
+CONNECTION_KEYS = ('direction', 'stiffness', 'damping', 'rotational', 'elements')
+ELEMENT_KEYS = ('a', 'b', 'at')
+POINT_KEYS = ('body', 'at')
+WHEEL_RAIL_KEYS = ('f11', 'f22', 'f23', 'f33', 'conicity', 'rolling_radius',
+                   'half_contact_spacing', 'axle_load', 'wheelsets')
+WHEELSET_KEYS = ('body', 'rail')
 TRANSLATIONS = {'x': (1.0, 0.0, 0.0), 'y': (0.0, 1.0, 0.0), 'z': (0.0, 0.0, 1.0)}
 ROTATIONS = {'roll': (1.0, 0.0, 0.0), 'pitch': (0.0, 1.0, 0.0), 'yaw': (0.0, 0.0, 1.0)}
 
@@ -216,19 +226,19 @@ def parse_vehicle(raw: dict, *, overrides: dict | None = None) -> VehicleSpec:
     if not isinstance(raw, dict):
         raise VehicleModelError(f'vehicle description: expected a mapping, got {type(raw)}')
     raw = apply_overrides(raw, overrides)
-    _require_keys(raw, ('version', 'name', 'kind', 'bodies', 'points', 'default_point'),
-                  'vehicle')
-    unknown = [key for key in raw if key not in TOP_LEVEL_KEYS]
-    if unknown:
-        raise VehicleModelError(
-            f'vehicle: unknown top-level key(s) {unknown}; expected some of {TOP_LEVEL_KEYS}')
+    check_keys(raw, TOP_LEVEL_KEYS, where='', error=VehicleModelError,
+               required=('version', 'name', 'kind', 'bodies', 'points', 'default_point'))
+    for key in ('name', 'description', 'default_point', 'default_profile'):
+        if key in raw and not isinstance(raw[key], str):
+            raise VehicleModelError(f'{key}: expected text, got {raw[key]!r}')
     if raw['version'] != SCHEMA_VERSION or isinstance(raw['version'], bool):
         raise VehicleModelError(
             f'version: this package reads vehicle descriptions of version {SCHEMA_VERSION}, '
             f'got {raw["version"]!r}')
     kind = raw['kind']
     if kind not in KINDS:
-        raise VehicleModelError(f'kind: expected one of {KINDS}, got {kind!r}')
+        raise VehicleModelError(
+            f'kind: expected one of {KINDS}, got{did_you_mean(str(kind), KINDS)}')
     parameter_table = _evaluate_parameters(raw.get('parameters') or {})
     names = {parameter.name: parameter.value for parameter in parameter_table}
     gravity = _number(raw.get('gravity', names.get('g', 9.81)), names, 'gravity')
@@ -259,12 +269,6 @@ def parse_vehicle(raw: dict, *, overrides: dict | None = None) -> VehicleSpec:
         connections=connections, points=points, default_point=default_point,
         default_profile=str(raw.get('default_profile', '')), wheel_rail=wheel_rail,
         sources=dict(raw.get('sources') or {}), parameter_table=parameter_table)
-
-
-def _require_keys(mapping, keys, where):
-    missing = [key for key in keys if key not in mapping]
-    if missing:
-        raise VehicleModelError(f'{where}: missing key(s) {missing}')
 
 
 def _mapping(value, where) -> dict:
@@ -301,11 +305,8 @@ def _evaluate_parameters(raw_parameters) -> tuple:
         where = f'parameters.{key}'
         unit = source = None
         if isinstance(entry, dict):
-            unknown = [name for name in entry if name not in PARAMETER_KEYS]
-            if unknown or 'value' not in entry:
-                raise VehicleModelError(
-                    f'{where}: a parameter mapping has the keys {list(PARAMETER_KEYS)} '
-                    f'(value required), got {list(entry)}')
+            check_keys(entry, PARAMETER_KEYS, where=where, error=VehicleModelError,
+                       required=('value',))
             unit, source = entry.get('unit'), entry.get('source')
             for label, text in (('unit', unit), ('source', source)):
                 if text is not None and not isinstance(text, str):
@@ -324,7 +325,8 @@ def _parse_bodies(raw_bodies, names) -> tuple:
     for body_name, entry in raw_bodies.items():
         where = f'bodies.{body_name}'
         entry = _mapping(entry, where)
-        _require_keys(entry, ('mass', 'cg', 'dofs'), where)
+        check_keys(entry, BODY_KEYS, where=where, error=VehicleModelError,
+                   required=('mass', 'cg', 'dofs'))
         mass = _number(entry['mass'], names, f'{where}.mass', minimum=0.0)
         inertia = _inertia(entry.get('inertia', [0.0, 0.0, 0.0]), names, f'{where}.inertia')
         if mass == 0.0 and np.any(inertia != 0.0):
@@ -384,11 +386,13 @@ def _parse_dofs(raw_dofs, names, body, cg, where) -> tuple:
                                     np.array(ROTATIONS[entry]), cg.copy()))
             else:
                 raise VehicleModelError(
-                    f'{here}: unknown DoF {entry!r}; expected one of '
+                    f'{here}: unknown DoF{did_you_mean(entry, [*TRANSLATIONS, *ROTATIONS])}; '
+                    f'expected one of '
                     f'{list(TRANSLATIONS) + list(ROTATIONS)} or a mapping with '
                     f'name, rotation_axis (or translation_axis) and through')
         elif isinstance(entry, dict):
-            _require_keys(entry, ('name',), here)
+            check_keys(entry, GENERAL_DOF_KEYS, where=here, error=VehicleModelError,
+                       required=('name',))
             if 'rotation_axis' in entry:
                 axis = _vector(entry['rotation_axis'], names, f'{here}.rotation_axis', unit=True)
                 through = _vector(entry.get('through', list(cg)), names, f'{here}.through')
@@ -413,7 +417,8 @@ def _parse_contacts(raw_contacts, names) -> tuple:
     for contact_name, entry in raw_contacts.items():
         where = f'contacts.{contact_name}'
         entry = _mapping(entry, where)
-        _require_keys(entry, ('x', 'y'), where)
+        check_keys(entry, CONTACT_KEYS, where=where, error=VehicleModelError,
+                   required=('x', 'y'))
         direction = entry.get('direction', 'vertical')
         if direction not in DIRECTIONS:
             raise VehicleModelError(
@@ -428,17 +433,22 @@ def _parse_connections(raw_connections, names, ends) -> tuple:
     for group, entry in raw_connections.items():
         where = f'connections.{group}'
         entry = _mapping(entry, where)
-        _require_keys(entry, ('direction', 'stiffness', 'elements'), where)
+        check_keys(entry, CONNECTION_KEYS, where=where, error=VehicleModelError,
+                   required=('direction', 'stiffness', 'elements'))
         direction = _vector(entry['direction'], names, f'{where}.direction', unit=True)
         stiffness = _number(entry['stiffness'], names, f'{where}.stiffness', minimum=0.0)
         damping = _number(entry.get('damping', 0.0), names, f'{where}.damping', minimum=0.0)
-        rotational = bool(entry.get('rotational', False))
+        rotational = entry.get('rotational', False)
+        if not isinstance(rotational, bool):
+            raise VehicleModelError(f'{where}.rotational: expected true or false, '
+                                    f'got {rotational!r}')
         if not isinstance(entry['elements'], list) or not entry['elements']:
             raise VehicleModelError(f'{where}.elements: expected a non-empty list')
         for index, element in enumerate(entry['elements']):
             here = f'{where}.elements[{index}]'
             if isinstance(element, dict):
-                _require_keys(element, ('a', 'b', 'at'), here)
+                check_keys(element, ELEMENT_KEYS, where=here, error=VehicleModelError,
+                           required=ELEMENT_KEYS)
                 a, b, at = element['a'], element['b'], element['at']
             elif isinstance(element, list) and len(element) == 3:
                 a, b, at = element
@@ -447,8 +457,8 @@ def _parse_connections(raw_connections, names, ends) -> tuple:
             for end in (a, b):
                 if end not in ends:
                     raise VehicleModelError(
-                        f'{here}: unknown end {end!r}; expected a body, a contact or '
-                        f'{GROUND!r}')
+                        f'{here}: unknown end{did_you_mean(str(end), sorted(ends))}; expected '
+                        f'a body, a contact or {GROUND!r}')
             if a == b:
                 raise VehicleModelError(f'{here}: both ends are {a!r}')
             elements.append(ConnectionElement(
@@ -462,9 +472,10 @@ def _parse_points(raw_points, names, body_names) -> tuple:
     for point_name, entry in raw_points.items():
         where = f'points.{point_name}'
         entry = _mapping(entry, where)
-        _require_keys(entry, ('body', 'at'), where)
+        check_keys(entry, POINT_KEYS, where=where, error=VehicleModelError, required=POINT_KEYS)
         if entry['body'] not in body_names:
-            raise VehicleModelError(f'{where}.body: no body {entry["body"]!r}')
+            raise VehicleModelError(
+                f'{where}.body: no body{did_you_mean(str(entry["body"]), sorted(body_names))}')
         position = tuple(float(v) for v in _vector(entry['at'], names, f'{where}.at'))
         points.append(MeasurementPoint(str(point_name), entry['body'], position))
     return tuple(points)
@@ -473,9 +484,8 @@ def _parse_points(raw_points, names, body_names) -> tuple:
 def _parse_wheel_rail(raw, names, bodies, contacts) -> WheelRailSpec:
     where = 'wheel_rail'
     raw = _mapping(raw, where)
-    keys = ('f11', 'f22', 'f23', 'f33', 'conicity', 'rolling_radius', 'half_contact_spacing',
-            'axle_load', 'wheelsets')
-    _require_keys(raw, keys, where)
+    keys = WHEEL_RAIL_KEYS
+    check_keys(raw, keys, where=where, error=VehicleModelError, required=keys)
     values = {key: _number(raw[key], names, f'{where}.{key}', minimum=0.0) for key in keys[:4]}
     for key in keys[4:8]:
         values[key] = _number(raw[key], names, f'{where}.{key}', positive=True)
@@ -485,7 +495,8 @@ def _parse_wheel_rail(raw, names, bodies, contacts) -> WheelRailSpec:
     for index, entry in enumerate(raw['wheelsets'] or []):
         here = f'{where}.wheelsets[{index}]'
         entry = _mapping(entry, here)
-        _require_keys(entry, ('body', 'rail'), here)
+        check_keys(entry, WHEELSET_KEYS, where=here, error=VehicleModelError,
+                   required=WHEELSET_KEYS)
         body = by_name.get(entry['body'])
         if body is None:
             raise VehicleModelError(f'{here}.body: no body {entry["body"]!r}')

@@ -1,0 +1,80 @@
+"""Vehicle files are strict: a misspelt key anywhere is an error naming its path, not a default."""
+
+import copy
+
+import pytest
+
+from ride_comfort_ros.vehicles import VehicleModelError, available_vehicles, load_vehicle
+from ride_comfort_ros.vehicles.model import read_vehicle_description
+
+
+@pytest.mark.parametrize('name', available_vehicles())
+def test_every_shipped_vehicle_loads(name):
+    assert load_vehicle(name).n_dofs > 0
+
+
+def _four_wheeler():
+    return copy.deepcopy(read_vehicle_description('four_wheeler'))
+
+
+def _rename(mapping, old, new):
+    mapping[new] = mapping.pop(old)
+
+
+TYPOS = [
+    # (edit of the four-wheeler's description, dotted path in the message, suggestion)
+    (lambda d: _rename(d['connections']['front_suspension'], 'damping', 'dampng'),
+     'connections.front_suspension.dampng', 'damping'),
+    (lambda d: _rename(d, 'default_point', 'default_pont'), 'default_pont', 'default_point'),
+    (lambda d: _rename(d['bodies']['sprung'], 'inertia', 'inertias'),
+     'bodies.sprung.inertias', 'inertia'),
+    (lambda d: _rename(d['parameters']['M'], 'unit', 'units'), 'parameters.M.units', 'unit'),
+    (lambda d: _rename(d['contacts']['fl_z'], 'direction', 'directon'),
+     'contacts.fl_z.directon', 'direction'),
+    (lambda d: _rename(d['points']['driver_seat'], 'at', 'att'), 'points.driver_seat.att', 'at'),
+    (lambda d: d['bodies']['sprung'].update(dofs=['z', 'y', 'rol', 'pitch', 'yaw']),
+     'bodies.sprung.dofs[2]', 'roll'),
+    (lambda d: d['connections']['front_suspension']['elements'][0].__setitem__(0, 'wheel_fll'),
+     'connections.front_suspension.elements[0]', 'wheel_fl'),
+    (lambda d: d['points']['driver_seat'].update(body='sprng'), 'points.driver_seat.body',
+     'sprung'),
+    (lambda d: d.update(kind='raod'), 'kind', 'road'),
+]
+
+
+@pytest.mark.parametrize(('edit', 'path', 'suggestion'), TYPOS)
+def test_a_typo_is_refused_with_its_path_and_a_suggestion(edit, path, suggestion):
+    description = _four_wheeler()
+    edit(description)
+    with pytest.raises(VehicleModelError) as error:
+        load_vehicle(description)
+    message = str(error.value)
+    assert message.startswith(path), message
+    assert f'did you mean {suggestion!r}' in message, message
+
+
+def test_the_coach_wheel_rail_section_is_strict_too():
+    description = copy.deepcopy(read_vehicle_description('icf_coach'))
+    _rename(description['wheel_rail'], 'conicity', 'conicty')
+    with pytest.raises(VehicleModelError, match=r"wheel_rail\.conicty: .*'conicity'"):
+        load_vehicle(description)
+
+
+@pytest.mark.parametrize(('edit', 'message'), [
+    (lambda d: d.update(version=2), 'version'),
+    (lambda d: d.pop('version'), 'version'),
+    (lambda d: d['connections']['front_suspension'].update(rotational='yes'),
+     'connections.front_suspension.rotational'),
+    (lambda d: d['connections']['front_suspension'].update(damping=-1.0),
+     'connections.front_suspension.damping'),
+    (lambda d: d['connections']['front_suspension'].update(stiffness='-k_sf'),
+     'connections.front_suspension.stiffness'),
+    (lambda d: d['bodies']['sprung'].update(inertia=[-1.0, 1400, 1200]), 'bodies.sprung.inertia'),
+    (lambda d: d['parameters'].update(M={'value': 581.0, 'unit': 3}), 'parameters.M.unit'),
+    (lambda d: d.update(name=5), 'name'),
+])
+def test_wrong_types_and_ranges_are_refused(edit, message):
+    description = _four_wheeler()
+    edit(description)
+    with pytest.raises(VehicleModelError, match=message.replace('.', r'\.')):
+        load_vehicle(description)
