@@ -14,8 +14,9 @@
 # What the seed's numbers imply (see README "Vehicle models"):
 # - k_BBF^z and k_BBF^y are printed in MN-s/m; they are stiffnesses, read here as MN/m.
 # - the primary springs (k_BFWA^z = 0.26935 MN/m per axle box) carry 53 kN each: a static
-#   deflection of 0.198 m, about four times that of a real ICF primary (40-50 mm). The car body
-#   bounces at 0.93 Hz instead of the 1.2-1.3 Hz usual for such a coach; kept as printed.
+#   deflection of 0.198 m, about four times that of a real ICF primary (40-50 mm). With the
+#   secondary's 0.112 m the car body bounces at 0.90 Hz instead of the 1.2-1.3 Hz usual for
+#   such a coach; kept as printed.
 # - c_BBF^y = 1 MN s/m per side is very large for a lateral secondary damper: the bolster is
 #   almost locked laterally to the bogie frame above ~0.1 Hz; kept as printed.
 # All values SI: kg, kg m^2, m, N/m, N s/m, N, N m, N m^2.

@@ -7,6 +7,8 @@
 # each the mass of one rear wheel ("total rear tire mass is the same as rear unsprung mass").
 # What the seed does not give (c.g. position and height, trail, tyre lateral properties, the
 # driver's hold on the handlebar, the seats) is marked `assumed:` with its argument.
+# The seed's front damper is 0.76 of critical on the front share of the sprung mass (0.38 at
+# the rear, with the c.g. assumed below): the front wheel hop is overdamped.
 # Override any value by its dotted key, e.g.
 #   load_vehicle('three_wheeler', overrides={'parameters.k_fs': 2.0e4})
 # Frame: REP-103, z = 0 at road level, x = 0 under the sprung-mass c.g.
