@@ -9,15 +9,14 @@ import pytest
 from ride_comfort_ros.vehicles import load_vehicle
 from ride_comfort_ros.vehicles.summary import static_deflections, vehicle_summary
 
-SEED_TABLE = (Path(__file__).resolve().parents[2] / '..' / 'shared' / 'reference'
-              / 'seed_vehicle_parameters.csv')
+# ../shared/reference/seed_vehicle_parameters.csv (the seed's Tables 4-6 transcribed), copied
+# so that the comparison runs in any checkout
+SEED_TABLE = Path(__file__).resolve().parents[1] / 'data' / 'seed' / 'seed_vehicle_parameters.csv'
 TABLES = {'icf_coach': 'Table 4', 'three_wheeler': 'Table 5', 'four_wheeler': 'Table 6'}
 
 
 def seed_rows():
     """(vehicle, our parameter name, SI value) of every printed value of Tables 4-6."""
-    if not SEED_TABLE.exists():
-        pytest.skip('../shared/reference is not available beside the repository')
     with SEED_TABLE.open(encoding='utf-8') as stream:
         rows = list(csv.DictReader(stream))
     return [(row['vehicle'], row['symbol'].replace('^', '_'), float(row['value_si']))
