@@ -1,0 +1,181 @@
+"""The seed's DAS (half-wave) Sperling ride index, vertical and lateral, streaming.
+
+The seed describes the Indian practice beside its Table 3: "In DAS method, since the frequency
+of every half wave has to be considered individually, some of the half waves may have
+frequencies less than 0.5 Hz for which a correction factor of 0 has been assigned." Our reading
+of it, in one place:
+
+- the acceleration (gravity and tilt already removed) is cut into half-waves between
+  consecutive zero crossings (crossing times interpolated linearly between the two samples
+  around each sign change; a sample of exactly 0 keeps the sign before it);
+- a half-wave i has its peak b_i = max |a| (cm/s², the largest sample) and the frequency
+  f_i = 1 / (2 · its duration) of the sine it would be half of;
+- it is weighted by F(f_i) of the seed's Table 3 (:func:`table3_factor`, 0 below 0.5 Hz);
+- the ride index is RI = 0.896 · (mean over the half-waves of b_i³ · F(f_i) / f_i)^0.1.
+
+Only half-waves whose both crossings were seen count: the part of a record before its first
+crossing and after its last is not a half-wave. A sine of amplitude A and frequency f has every
+half-wave alike, so RI = 0.896 · ((100 A)³ F(f) / f)^0.1 exactly, up to the sampled peak
+(1 − cos(π f / fs) below the true one at worst: 1.2 % at f = fs/20, 0.4 % in RI).
+
+How it differs from the spectral Wz (:mod:`.sperling`): Wz sums the contributions of the
+spectral lines of 5-s windows, (Σ Wz_i^10)^0.1; the DAS index averages over the half-waves of
+the time signal, each taken as one sine. For one sine the two agree (one line, one kind of
+half-wave); for a broad-band ride they differ, and every small half-wave (noise, a high
+frequency riding on a slow wave) counts once in the mean. The lateral F(f) of Table 3 is 1
+above 20 Hz (the spectral method's literature value is 26 Hz).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ride_comfort_ros.comfort.errors import OptionError, SignalShapeError
+
+CM_PER_M = 100.0
+SPERLING_CONSTANT = 0.896
+DIRECTIONS = ('vertical', 'lateral')
+# Table 3 of the seed: (low-branch coefficient, high-branch numerator)
+_TABLE3 = {'vertical': (0.325, 400.0), 'lateral': (0.8, 650.0)}
+_TABLE3_BREAKS_HZ = (0.5, 5.4, 20.0)
+
+
+def table3_factor(f_hz: ArrayLike, direction: str) -> np.ndarray:
+    """F(f) of the seed's Table 3: 0 below 0.5 Hz, c·f² to 5.4 Hz, n/f² to 20 Hz, then 1."""
+    if direction not in DIRECTIONS:
+        raise OptionError(f"Sperling direction must be 'vertical' or 'lateral', got {direction!r}")
+    low, high = _TABLE3[direction]
+    f = np.asarray(f_hz, dtype=float)
+    safe_f = np.where(f > 0, f, 1.0)
+    lowest, knee, top = _TABLE3_BREAKS_HZ
+    return np.where(f < lowest, 0.0,
+                    np.where(f < knee, low * f**2, np.where(f < top, high / safe_f**2, 1.0)))
+
+
+def ride_index_from_half_waves(peak_mps2: ArrayLike, f_hz: ArrayLike, direction: str) -> float:
+    """RI = 0.896 (mean of b³ F(f) / f)^0.1 over half-waves (b in m/s², converted to cm/s²)."""
+    peak = np.asarray(peak_mps2, dtype=float)
+    f = np.asarray(f_hz, dtype=float)
+    if peak.size == 0:
+        return float('nan')
+    terms = (CM_PER_M * peak) ** 3 * table3_factor(f, direction) / f
+    return float(SPERLING_CONSTANT * np.mean(terms) ** 0.1)
+
+
+@dataclass(frozen=True)
+class HalfWaves:
+    """Completed half-waves: end time (s from the first sample), peak |a| (m/s²), f (Hz)."""
+
+    end_time_s: np.ndarray
+    peak_mps2: np.ndarray
+    frequency_hz: np.ndarray
+
+    @classmethod
+    def empty(cls) -> 'HalfWaves':
+        return cls(np.empty(0), np.empty(0), np.empty(0))
+
+    def __len__(self) -> int:
+        return int(self.peak_mps2.size)
+
+
+class HalfWaveSplitter:
+    """Cuts a stream into half-waves between zero crossings; chunk sizes do not matter.
+
+    State carried between chunks: the last sample and its sign, the time of the last crossing
+    and the running peak of the half-wave in progress. ``process(chunk)`` returns the
+    half-waves completed by that chunk; fed in any chunks, a record gives the same half-waves
+    as fed at once, to round-off of the crossing times.
+
+    Parameters
+    ----------
+    sample_rate_hz : float
+        Sample rate (Hz) of the stream.
+    """
+
+    def __init__(self, sample_rate_hz: float):
+        if not sample_rate_hz > 0:
+            raise OptionError(f'sample_rate_hz must be > 0, got {sample_rate_hz}')
+        self.sample_rate_hz = float(sample_rate_hz)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the stream: the next sample starts a new record."""
+        self._samples_seen = 0
+        self._last_value = 0.0
+        self._last_sign = 0.0           # 0 until the first non-zero sample
+        self._last_crossing = None      # sample index (fractional) of the last crossing
+        self._running_peak = 0.0
+
+    def process(self, chunk: ArrayLike) -> HalfWaves:
+        """The half-waves that end within ``chunk`` (1-D, m/s², finite)."""
+        values = np.asarray(chunk, dtype=float)
+        if values.ndim != 1:
+            raise SignalShapeError(f'expected a 1-D chunk, got shape {values.shape}')
+        if values.size == 0:
+            return HalfWaves.empty()
+        if not np.all(np.isfinite(values)):
+            raise SignalShapeError('the chunk holds NaN or infinite samples')
+        start = self._samples_seen
+        signs = self._signs_held(values)
+        previous_signs = np.concatenate(([self._last_sign], signs[:-1]))
+        previous_values = np.concatenate(([self._last_value], values[:-1]))
+        # a crossing before sample j: the held sign changes from one non-zero sign to the other
+        changes = np.flatnonzero((signs != previous_signs) & (previous_signs != 0))
+        crossing_at = (start + changes - 1
+                       + previous_values[changes] / (previous_values[changes] - values[changes]))
+        magnitudes = np.abs(values)
+        peaks_before = self._peaks_between(magnitudes, changes)
+        waves = self._complete(crossing_at, peaks_before)
+        # the half-wave still open at the end of the chunk
+        tail = magnitudes[changes[-1]:] if changes.size else magnitudes
+        self._running_peak = max(self._running_peak if not changes.size else 0.0,
+                                 float(tail.max()))
+        if changes.size:
+            self._last_crossing = float(crossing_at[-1])
+        self._last_value = float(values[-1])
+        self._last_sign = float(signs[-1])
+        self._samples_seen += values.size
+        return waves
+
+    def _signs_held(self, values: np.ndarray) -> np.ndarray:
+        """Sign of every sample, a zero taking the sign before it (the stream's, at first)."""
+        signs = np.sign(values)
+        nonzero = signs != 0
+        index = np.where(nonzero, np.arange(values.size), -1)
+        np.maximum.accumulate(index, out=index)
+        held = np.where(index >= 0, signs[np.maximum(index, 0)], self._last_sign)
+        return held
+
+    def _peaks_between(self, magnitudes: np.ndarray, changes: np.ndarray) -> np.ndarray:
+        """Peak |a| of each half-wave that ends at one of ``changes`` (its first being open)."""
+        if not changes.size:
+            return np.empty(0)
+        peaks = np.empty(changes.size)
+        # the segment before the first change continues the half-wave in progress
+        peaks[0] = max(self._running_peak,
+                       float(magnitudes[:changes[0]].max()) if changes[0] > 0 else 0.0)
+        if changes.size > 1:   # [c_k, c_k+1) for consecutive changes; the last runs on
+            peaks[1:] = np.maximum.reduceat(magnitudes, changes)[:-1]
+        return peaks
+
+    def _complete(self, crossing_at: np.ndarray, peaks: np.ndarray) -> HalfWaves:
+        """Half-waves between consecutive crossings; the first needs the previous crossing."""
+        if not crossing_at.size:
+            return HalfWaves.empty()
+        starts = np.concatenate(([np.nan if self._last_crossing is None
+                                  else self._last_crossing], crossing_at[:-1]))
+        complete = np.isfinite(starts)
+        duration_s = (crossing_at - starts)[complete] / self.sample_rate_hz
+        return HalfWaves(end_time_s=crossing_at[complete] / self.sample_rate_hz,
+                         peak_mps2=peaks[complete],
+                         frequency_hz=1.0 / (2.0 * duration_s))
+
+
+def das_ride_index(signal: ArrayLike, sample_rate_hz: float, direction: str) -> tuple:
+    """(RI, number of half-waves) of a whole record, see the module docstring.
+
+    RI is NaN when the record holds no complete half-wave.
+    """
+    waves = HalfWaveSplitter(sample_rate_hz).process(signal)
+    return ride_index_from_half_waves(waves.peak_mps2, waves.frequency_hz, direction), len(waves)

@@ -1,0 +1,99 @@
+"""The seed's DAS (half-wave) Sperling index against closed forms, and its streaming."""
+
+import numpy as np
+import pytest
+
+from ride_comfort_ros.comfort.errors import SignalShapeError
+from ride_comfort_ros.comfort.sperling_das import (
+    HalfWaveSplitter,
+    das_ride_index,
+    ride_index_from_half_waves,
+    table3_factor,
+)
+
+FS = 500.0
+
+
+def sine(amplitude, f_hz, duration_s=30.0, phase=0.3, fs=FS):
+    t = np.arange(0.0, duration_s, 1.0 / fs)
+    return amplitude * np.sin(2 * np.pi * f_hz * t + phase)
+
+
+def closed_form(amplitude, f_hz, direction):
+    """0.896 (b³ F(f) / f)^0.1 with b in cm/s² and F of the seed's Table 3, written out."""
+    low, high = {'vertical': (0.325, 400.0), 'lateral': (0.8, 650.0)}[direction]
+    factor = 0.0 if f_hz < 0.5 else low * f_hz**2 if f_hz < 5.4 else \
+        high / f_hz**2 if f_hz < 20 else 1.0
+    return 0.896 * ((100 * amplitude) ** 3 * factor / f_hz) ** 0.1
+
+
+@pytest.mark.parametrize(('amplitude', 'f_hz', 'direction'), [
+    (0.3, 2.0, 'vertical'), (0.5, 8.0, 'vertical'), (0.2, 3.0, 'lateral'),
+    (0.4, 12.0, 'lateral'), (1.0, 24.0, 'vertical'),
+])
+def test_a_sine_gives_the_closed_form_of_one_half_wave(amplitude, f_hz, direction):
+    index, count = das_ride_index(sine(amplitude, f_hz), FS, direction)
+    # the sampled peak is at most 1 - cos(pi f / fs) below the true one; RI goes as b^0.3
+    tolerance = 0.3 * (1 - np.cos(np.pi * f_hz / FS)) + 1e-9
+    assert index == pytest.approx(closed_form(amplitude, f_hz, direction), rel=tolerance)
+    assert index <= closed_form(amplitude, f_hz, direction) * (1 + 1e-9)
+    assert count > 0
+
+
+def test_a_slow_sine_below_half_a_hertz_gives_zero():
+    index, count = das_ride_index(sine(1.0, 0.3, duration_s=60.0), FS, 'vertical')
+    assert count >= 30 and index == 0.0
+
+
+def test_the_half_wave_count_of_a_sine_is_its_crossings_less_one():
+    f_hz, phase, duration = 2.0, 0.3, 20.0
+    t_last = duration - 1.0 / FS
+    # crossings of sin(2 pi f t + phase) at t_k = (k pi - phase) / (2 pi f), within the record
+    k = np.arange(0, 1000)
+    crossings = (k * np.pi - phase) / (2 * np.pi * f_hz)
+    n_crossings = int(np.sum((crossings > 0) & (crossings < t_last)))
+    waves = HalfWaveSplitter(FS).process(sine(1.0, f_hz, duration, phase))
+    assert len(waves) == n_crossings - 1 == 79
+    np.testing.assert_allclose(waves.frequency_hz, f_hz, rtol=1e-6)
+    np.testing.assert_allclose(waves.end_time_s, crossings[(crossings > 0)
+                                                            & (crossings < t_last)][1:],
+                               atol=1e-6)
+
+
+def test_chunks_of_any_size_give_the_whole_record_half_waves():
+    rng = np.random.default_rng(3)
+    signal = sine(0.3, 1.7) + sine(0.1, 9.0, phase=1.1) + 0.02 * rng.standard_normal(15000)
+    signal[4000:4010] = 0.0            # exact zeros keep the sign before them
+    whole = HalfWaveSplitter(FS).process(signal)
+    for _ in range(5):
+        cuts = np.sort(rng.choice(np.arange(1, signal.size), size=40, replace=False))
+        splitter = HalfWaveSplitter(FS)
+        parts = [splitter.process(chunk) for chunk in np.split(signal, cuts)]
+        np.testing.assert_allclose(np.concatenate([p.end_time_s for p in parts]),
+                                   whole.end_time_s, rtol=0, atol=1e-9)
+        np.testing.assert_array_equal(np.concatenate([p.peak_mps2 for p in parts]),
+                                      whole.peak_mps2)
+
+
+def test_a_record_without_a_complete_half_wave_has_no_index():
+    index, count = das_ride_index(np.linspace(0.1, 1.0, 1000), FS, 'lateral')
+    assert count == 0 and np.isnan(index)
+    assert np.isnan(ride_index_from_half_waves([], [], 'vertical'))
+
+
+def test_a_non_finite_chunk_is_refused_and_the_state_kept():
+    splitter = HalfWaveSplitter(FS)
+    signal = sine(0.3, 2.0)
+    first = splitter.process(signal[:1000])
+    with pytest.raises(SignalShapeError):
+        splitter.process(np.array([0.1, np.nan]))
+    rest = splitter.process(signal[1000:])
+    whole = HalfWaveSplitter(FS).process(signal)
+    assert len(first) + len(rest) == len(whole)
+
+
+def test_table3_factors_at_the_printed_breaks():
+    assert table3_factor(0.49, 'vertical') == 0.0
+    assert table3_factor(2.0, 'vertical') == pytest.approx(0.325 * 4)
+    assert table3_factor(10.0, 'lateral') == pytest.approx(6.5)
+    assert table3_factor(21.0, 'lateral') == 1.0
