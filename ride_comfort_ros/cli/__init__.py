@@ -20,6 +20,7 @@ COMMAND_MODULES = (
     'vehicle',
     'modes',
     'analyze',
+    'sweep',
     'simulate',
     'validate',
     'bag_info',
