@@ -30,6 +30,9 @@ def register(subparsers) -> argparse.ArgumentParser:
                         help='speeds in km/h, e.g. 40:160:10 (TO included)')
     parser.add_argument('--profile', metavar='NAME',
                         help="roughness profile name or YAML path (default: the vehicle's)")
+    parser.add_argument('--point', metavar='NAME',
+                        help='the measurement point of the table and the plot (default: all '
+                             "points in the table, the vehicle's default point in the plot)")
     parser.add_argument('--json', action='store_true', help='print one JSON object')
     parser.add_argument('--plot', metavar='FILE.png', help='draw a_v and Wz against speed')
     parser.set_defaults(handler=run)
@@ -49,14 +52,16 @@ def parse_speeds(text: str):
         raise UsageError(f'--speeds {text}: {error}') from None
 
 
-def format_table(result: dict) -> str:
+def format_table(result: dict, point: str | None = None) -> str:
     """One line per speed and point: a_w x y z, a_v (m/s²), Wz vertical and lateral."""
     lines = [f"{result['vehicle']} on {result['profile']}, frequency domain", '',
              f"{'km/h':>6}  {'point':<16} {'a_w x':>7} {'a_w y':>7} {'a_w z':>7} {'a_v':>7}"
              f"  {'Wz v':>5} {'Wz l':>5}"]
     for speed, analysis in zip(result['speeds_kmh'], result['results'], strict=True):
-        for name, point in analysis['points'].items():
-            iso, sperling = point['iso2631'], point['sperling']
+        for name, values in analysis['points'].items():
+            if point is not None and name != point:
+                continue
+            iso, sperling = values['iso2631'], values['sperling']
             lines.append(f"{speed:>6.1f}  {name:<16} "
                          + ' '.join(f"{iso[axis]['aw']:>7.3f}" for axis in 'xyz')
                          + f" {iso['av']:>7.3f}  {sperling['vertical']:>5.2f} "
@@ -75,6 +80,9 @@ def run(args: argparse.Namespace) -> int:
     """Analyse the vehicle at every speed; print a table or JSON, draw the plot."""
     speeds = parse_speeds(args.speeds)
     model = vehicle_from_arguments(args)
+    if args.point is not None and args.point not in [p.name for p in model.points]:
+        raise UsageError(f'--point {args.point}: not a point of {model.name}; points: '
+                         f'{", ".join(p.name for p in model.points)}')
     profile_name = args.profile or model.default_profile
     try:
         profile = load_profile(profile_name)
@@ -87,6 +95,6 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         from ride_comfort_ros.report.plots import plot_speed_sweep
 
-        plot_speed_sweep(result, args.plot)
-    print(json.dumps(jsonable(result)) if args.json else format_table(result))
+        plot_speed_sweep(result, args.plot, point=args.point)
+    print(json.dumps(jsonable(result)) if args.json else format_table(result, args.point))
     return 0

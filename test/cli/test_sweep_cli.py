@@ -49,3 +49,12 @@ def test_bad_speeds_are_one_line_and_exit_status_2(speeds, capsys):
                                capsys)
     assert code == 2
     assert len(err.strip().splitlines()) == 1
+
+
+def test_one_point_in_the_table_and_an_unknown_point_refused(capsys):
+    code, out, _ = run_command(['sweep', '--vehicle', 'four_wheeler', '--speeds', '40:40:10',
+                                '--point', 'rear_seat'], capsys)
+    assert code == 0 and 'rear_seat' in out and 'driver_seat' not in out
+    code, _, err = run_command(['sweep', '--vehicle', 'four_wheeler', '--speeds', '40:40:10',
+                                '--point', 'roof'], capsys)
+    assert code == 2 and 'rear_seat' in err
