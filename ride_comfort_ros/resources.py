@@ -7,11 +7,13 @@ editable install and a colcon install alike; no ament index or environment varia
 
 from pathlib import Path
 
+from ride_comfort_ros.errors import RideComfortError
+
 CONFIG_ROOT = Path(__file__).resolve().parent / 'config'
 CONFIG_KINDS = ('vehicles', 'profiles', 'nodes')
 
 
-class ConfigNotFoundError(FileNotFoundError):
+class ConfigNotFoundError(RideComfortError, FileNotFoundError):
     """A configuration name that is neither a shipped file nor an existing path."""
 
 

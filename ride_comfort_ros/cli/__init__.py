@@ -3,7 +3,10 @@
 Each sub-command lives in its own module of this package with two functions:
 ``register(subparsers)`` adds its parser (and sets ``handler``), and the handler returns the
 process exit code. Errors that a user can fix (bad file, unknown name, impossible value) are
-raised as :class:`UsageError` or ``ValueError`` and printed as one line, never as a traceback.
+:class:`~ride_comfort_ros.errors.RideComfortError` (:class:`UsageError` for the command line
+itself) and are printed as one line with exit status 2; so is an operating-system error about a
+file the user named (missing, not readable, disk full). Anything else is a bug of ours and shows
+its traceback.
 """
 
 import argparse
@@ -11,6 +14,7 @@ import importlib
 import sys
 
 from ride_comfort_ros import __version__
+from ride_comfort_ros.errors import RideComfortError
 
 # Sub-command modules, in the order they are listed by ``ride-comfort --help``.
 COMMAND_MODULES = (
@@ -29,7 +33,7 @@ COMMAND_MODULES = (
 EXIT_USAGE = 2
 
 
-class UsageError(ValueError):
+class UsageError(RideComfortError, ValueError):
     """A problem with the command line or its input files, reported without a traceback."""
 
 
@@ -52,7 +56,12 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # the reader went away (`| head`): not an error of ours
         sys.stderr.close()
         return 0
-    except (ValueError, FileNotFoundError, OSError) as error:
+    except RideComfortError as error:
+        print(f'ride-comfort {args.command}: error: {error}', file=sys.stderr)
+        return EXIT_USAGE
+    except OSError as error:
+        if error.filename is None:   # not about a file the user gave: a bug, show it
+            raise
         print(f'ride-comfort {args.command}: error: {error}', file=sys.stderr)
         return EXIT_USAGE
 

@@ -115,9 +115,6 @@ def run(args: argparse.Namespace) -> int:
     """Load the vehicle, compute its modes, print them."""
     model = vehicle_from_arguments(args)
     speed = speed_from_arguments(args, model.kind)
-    try:
-        summary = modal_summary(model, speed)
-    except ValueError as error:
-        raise UsageError(str(error)) from None
+    summary = modal_summary(model, speed)
     print(json.dumps(jsonable(summary)) if args.json else format_table(summary))
     return 0

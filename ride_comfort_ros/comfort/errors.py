@@ -1,13 +1,16 @@
 """Errors of the comfort core.
 
-Every error is a ``ValueError`` so that the ``ride-comfort`` command prints it as one line; each
+Every error is a ``RideComfortError`` (and a ``ValueError``), which the ``ride-comfort`` command
+prints as one line; each
 message says what was expected and what arrived.
 """
 
 import numpy as np
 
+from ride_comfort_ros.errors import RideComfortError
 
-class ComfortError(ValueError):
+
+class ComfortError(RideComfortError, ValueError):
     """Base class of the comfort core's errors."""
 
 

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ride_comfort_ros.errors import RideComfortError
+
 REQUIRED_COLUMNS = ('ax', 'ay', 'az')
 TIME_COLUMN = 't'
 MIN_SAMPLES = 2
@@ -20,7 +22,7 @@ GRID_TOLERANCE = 0.25
 GAP_FACTOR = 1.5  # a step longer than 1.5 median steps has lost at least one sample
 
 
-class RecordFileError(ValueError):
+class RecordFileError(RideComfortError, ValueError):
     """An acceleration CSV that cannot be read as a uniformly sampled record."""
 
 

@@ -1,11 +1,14 @@
 """Errors of the input/output layer (bags and record files).
 
-Every error is a ``ValueError`` so that the ``ride-comfort`` command prints it as one line, and
+Every error is a ``RideComfortError`` (and a ``ValueError``), which the ``ride-comfort`` command
+prints as one line, and
 every message names the path (and the topic) at fault together with what was expected.
 """
 
+from ride_comfort_ros.errors import RideComfortError
 
-class BagError(ValueError):
+
+class BagError(RideComfortError, ValueError):
     """A rosbag2 bag cannot be read or written as asked."""
 
 

@@ -1,7 +1,10 @@
-"""Errors of the report builder (all ``ValueError``, so the command line prints one line)."""
+"""Errors of the report builder (``RideComfortError`` and ``ValueError``: the command line prints
+one line)."""
+
+from ride_comfort_ros.errors import RideComfortError
 
 
-class ReportError(ValueError):
+class ReportError(RideComfortError, ValueError):
     """Base class of the report builder's errors."""
 
 

@@ -1,7 +1,9 @@
-"""Domain errors of the roughness package; all are ``ValueError`` so callers can catch one type."""
+"""Domain errors of the roughness package; all are ``RideComfortError`` (and ``ValueError``)."""
+
+from ride_comfort_ros.errors import RideComfortError
 
 
-class RoughnessError(ValueError):
+class RoughnessError(RideComfortError, ValueError):
     """Base class of every roughness error."""
 
 

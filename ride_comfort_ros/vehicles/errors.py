@@ -1,7 +1,9 @@
 """Errors of the vehicle models: bad model descriptions and impossible requests."""
 
+from ride_comfort_ros.errors import RideComfortError
 
-class VehicleModelError(ValueError):
+
+class VehicleModelError(RideComfortError, ValueError):
     """A vehicle description (YAML or dict) that cannot be turned into a model.
 
     The message names the key at fault (e.g. ``bodies.car_body.mass``), what was expected
@@ -9,5 +11,5 @@ class VehicleModelError(ValueError):
     """
 
 
-class VehicleSpeedError(ValueError):
+class VehicleSpeedError(RideComfortError, ValueError):
     """A speed for which the model is not defined (creep damping is proportional to 1/V)."""
