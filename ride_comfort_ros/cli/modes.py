@@ -50,6 +50,18 @@ def vehicle_from_arguments(args):
         raise UsageError(f'--vehicle {args.vehicle}: {error}') from None
 
 
+def profile_from_arguments(args, model):
+    """The roughness profile named by ``--profile``, or the vehicle's default profile."""
+    from ride_comfort_ros.roughness.errors import RoughnessError
+    from ride_comfort_ros.roughness.spectra import load_profile
+
+    name = args.profile or model.default_profile
+    try:
+        return load_profile(name)
+    except RoughnessError as error:
+        raise UsageError(f'--profile {name}: {error}') from None
+
+
 def speed_from_arguments(args, kind: str) -> float:
     """``--speed`` (km/h) as m/s, the kind's default when not given; must be > 0."""
     speed_kmh = DEFAULT_SPEED_KMH[kind] if args.speed is None else args.speed

@@ -14,10 +14,13 @@ import json
 from ride_comfort_ros.analysis import AnalysisError
 from ride_comfort_ros.analysis.sweep import speed_grid_kmh, sweep
 from ride_comfort_ros.cli import UsageError
-from ride_comfort_ros.cli.modes import add_vehicle_arguments, vehicle_from_arguments
+from ride_comfort_ros.cli.modes import (
+    add_vehicle_arguments,
+    profile_from_arguments,
+    vehicle_from_arguments,
+)
 from ride_comfort_ros.cli.output import jsonable
 from ride_comfort_ros.roughness.errors import RoughnessError
-from ride_comfort_ros.roughness.spectra import load_profile
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -83,11 +86,7 @@ def run(args: argparse.Namespace) -> int:
     if args.point is not None and args.point not in [p.name for p in model.points]:
         raise UsageError(f'--point {args.point}: not a point of {model.name}; points: '
                          f'{", ".join(p.name for p in model.points)}')
-    profile_name = args.profile or model.default_profile
-    try:
-        profile = load_profile(profile_name)
-    except (RoughnessError, FileNotFoundError) as error:
-        raise UsageError(f'--profile {profile_name}: {error}') from None
+    profile = profile_from_arguments(args, model)
     try:
         result = sweep(model, profile, speeds)
     except (AnalysisError, RoughnessError) as error:
