@@ -58,6 +58,7 @@ SCHEMA_VERSION = 1
 TOP_LEVEL_KEYS = ('version', 'name', 'kind', 'description', 'default_point', 'default_profile',
                   'gravity', 'parameters', 'bodies', 'contacts', 'connections', 'wheel_rail',
                   'points', 'sources', 'anchors')  # anchors: a place for YAML &anchors, not read
+PARAMETER_KEYS = ('value', 'unit', 'source')
 BODY_KEYS = ('mass', 'inertia', 'cg', 'dofs', 'parent')
 GENERAL_DOF_KEYS = ('name', 'rotation_axis', 'translation_axis', 'through')
 CONTACT_KEYS = ('x', 'y', 'direction')
@@ -69,9 +70,6 @@ WHEEL_RAIL_KEYS = ('f11', 'f22', 'f23', 'f33', 'conicity', 'rolling_radius',
 WHEELSET_KEYS = ('body', 'rail')
 TRANSLATIONS = {'x': (1.0, 0.0, 0.0), 'y': (0.0, 1.0, 0.0), 'z': (0.0, 0.0, 1.0)}
 ROTATIONS = {'roll': (1.0, 0.0, 0.0), 'pitch': (0.0, 1.0, 0.0), 'yaw': (0.0, 0.0, 1.0)}
-
-
-PARAMETER_KEYS = ('value', 'unit', 'source')
 
 
 @dataclass(frozen=True)
