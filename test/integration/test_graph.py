@@ -10,9 +10,11 @@ pytestmark = pytest.mark.ros
 
 # Plausible ranges, wide on purpose: they catch unit and sign slips (a factor 100, a NaN, an
 # unstable model), not the model's quality. Ride values of real vehicles: a_w of 0.05 to 1.5 m/s²
-# (ISO 2631-1 Annex C spans 0.315 to 2 m/s²), Sperling Wz of 1 to 4.5 (seed Tables 1 and 2).
-AW_RANGE = (0.005, 3.0)
-SPERLING_RANGE = (0.5, 5.0)
+# (ISO 2631-1 Annex C spans 0.315 to 2 m/s²), Sperling Wz of 1 to 4.5 (seed Tables 1 and 2);
+# the seed's four-wheeler, its dampers above critical, rides at a_w z 3-4 m/s² and Wz 5 on an
+# ISO 8608 class C road (README, Vehicle models), so the upper bounds are higher.
+AW_RANGE = (0.005, 8.0)
+SPERLING_RANGE = (0.5, 6.0)
 
 
 @pytest.mark.parametrize(('vehicle', 'speed_kmh'), [
