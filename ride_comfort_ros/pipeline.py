@@ -1,8 +1,15 @@
 """The streaming comfort chain of one accelerometer, without ROS.
 
 stamped samples → :class:`~ride_comfort_ros.io.sample_stream.StampedSampleConditioner`
-(uniform grid, counters) → gravity and slow tilt removal → sliding-window evaluation, and
-optionally the whole conditioned record for a whole-ride result.
+(uniform grid, implausible values dropped, counters) → gravity and slow tilt removal →
+sliding-window evaluation, and optionally the whole conditioned record for a whole-ride result.
+
+Segments: a long gap, a change of rate or a refused block ends a segment; the next one starts
+with its own rate and fresh filters, and the kept record keeps every segment with its own
+rate. The steps of the chain (gravity removal, windows) take each block atomically: when one
+of them refuses it (a value that overflows a filter), every step goes back to the state it had
+before the block, the block is counted (``refused_blocks``, ``refused_samples``) and the
+stream goes on in a new segment.
 
 The comfort evaluator node is this object plus topics; offline bag evaluation and the replay
 tests feed the same object, so a replayed bag gives what the node gives live.
@@ -19,6 +26,7 @@ import weakref
 
 import numpy as np
 
+from ride_comfort_ros.comfort.errors import SignalShapeError
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions, evaluate_record
 from ride_comfort_ros.comfort.orientation import GravityTiltRemover
 from ride_comfort_ros.comfort.windows import SlidingWindowEvaluator
@@ -28,6 +36,11 @@ from ride_comfort_ros.io.sample_stream import StampedSampleConditioner, UniformB
 # records never touch the disk, long ones are written in blocks of that size.
 RECORD_BUFFER_SAMPLES = 8192
 N_CHANNELS = 3
+# Largest plausible magnitude of a specific force, m/s² (about 100 g): far above any ride,
+# shock or pothole an IMU on a vehicle reports, far below any value that overflows a filter. A
+# value beyond it is a corrupt sample (or one in the wrong unit) and is dropped before any
+# filter sees it.
+MAX_ABS_ACCEL_MPS2 = 1000.0
 
 
 class PipelineClosedError(RuntimeError):
@@ -49,8 +62,12 @@ class PipelineSettings:
     nominal_rate_hz: float | None = None
     max_fill_s: float = 0.25
     keep_record: bool = False
+    max_abs_accel_mps2: float = MAX_ABS_ACCEL_MPS2
 
     def __post_init__(self):
+        if not self.max_abs_accel_mps2 > 0.0:
+            raise ValueError(f'max_abs_accel_mps2 must be > 0 m/s², got '
+                             f'{self.max_abs_accel_mps2}')
         if not self.window_s > 0.0:
             raise ValueError(f'window_s must be > 0 s, got {self.window_s}')
         if not 0.0 < self.hop_s <= self.window_s:
@@ -87,6 +104,7 @@ class SpilledRecord:
         self._file = None
         self._close_file = None
         self._segment_starts: list[int] = []  # first row of every segment
+        self._segment_rates: list[float | None] = []  # Hz, None: not given
         self.closed = False
 
     @property
@@ -103,10 +121,11 @@ class SpilledRecord:
         """Bytes of rows written to the temporary file."""
         return self._file_rows * self._row_bytes
 
-    def start_segment(self) -> None:
-        """Rows appended from now on belong to a new segment."""
+    def start_segment(self, sample_rate_hz: float | None = None) -> None:
+        """Rows appended from now on belong to a new segment, sampled at ``sample_rate_hz``."""
         self._check_open()
         self._segment_starts.append(self.total_rows)
+        self._segment_rates.append(sample_rate_hz)
 
     def append(self, rows: np.ndarray) -> None:
         """Keep a copy of ``rows`` (k, n_channels) at the end of the current segment."""
@@ -128,12 +147,27 @@ class SpilledRecord:
         ends = [*self._segment_starts[1:], self.total_rows]
         return [end - start for start, end in zip(self._segment_starts, ends, strict=True)]
 
+    def segment_rates(self) -> list[float | None]:
+        """Sample rate of every segment, Hz (None where :meth:`start_segment` was given none)."""
+        return list(self._segment_rates)
+
+    def segment_durations(self) -> list[float | None]:
+        """Duration of every segment, s (None where its rate is unknown)."""
+        return [None if rate is None else rows / rate
+                for rows, rate in zip(self.segment_lengths(), self._segment_rates, strict=True)]
+
     def longest_segment(self) -> int | None:
-        """Index of the longest segment (the first of equals), None if every one is empty."""
+        """Index of the longest segment (the first of equals), None if every one is empty.
+
+        Longest in time when every segment has a rate (60 s at 400 Hz outlasts 100 s of
+        samples at 100 Hz: fewer samples, but longer), in rows otherwise.
+        """
         lengths = self.segment_lengths()
         if not lengths or max(lengths) == 0:
             return None
-        return lengths.index(max(lengths))
+        durations = self.segment_durations()
+        sizes = lengths if None in durations else durations
+        return sizes.index(max(sizes))
 
     def segment(self, index: int, *, in_memory: bool = True) -> np.ndarray:
         """The rows of segment ``index``, (k, n_channels).
@@ -224,9 +258,11 @@ class ImuComfortPipeline:
                              f'{record_buffer_samples!r}')
         self.conditioner = StampedSampleConditioner(
             n_channels=N_CHANNELS, nominal_rate_hz=self.settings.nominal_rate_hz,
-            max_fill_s=self.settings.max_fill_s)
+            max_fill_s=self.settings.max_fill_s,
+            max_abs_value=self.settings.max_abs_accel_mps2)
         self._gravity: GravityTiltRemover | None = None
         self._windows: SlidingWindowEvaluator | None = None
+        self._restart_at_next_block = False  # set by a refused block
         self._record = (SpilledRecord(N_CHANNELS, buffer_rows=record_buffer_samples)
                         if self.settings.keep_record else None)
         self.closed = False
@@ -263,22 +299,46 @@ class ImuComfortPipeline:
 
     def _process_block(self, block: UniformBlock) -> list:
         results = []
-        if block.starts_segment or self._windows is None:
+        if block.starts_segment or self._windows is None or self._restart_at_next_block:
             results = self._end_segment()
             self._start_segment(block.sample_rate_hz)
-        values = block.values
-        if self._gravity is not None:
-            values = self._gravity.process(values)
+        steps = self._steps()
+        saved = [step.save_state() for step in steps]
+        try:
+            values = block.values
+            if self._gravity is not None:
+                values = self._gravity.process(values)
+            window_results = self._windows.process(values)
+        except SignalShapeError:
+            # Every step goes back to where it was before this block; the stream goes on in
+            # a new segment, since the refused samples leave a hole in it.
+            for step, state in zip(steps, saved, strict=True):
+                step.restore_state(state)
+            self._count_refused(len(block.values))
+            return results
         if self._record is not None:
             self._record.append(block.values)
-        return results + self._windows.process(values)
+        return results + window_results
+
+    def _steps(self) -> list:
+        return [step for step in (self._gravity, self._windows) if step is not None]
+
+    def _count_refused(self, samples: int) -> None:
+        self.counters.refused_blocks += 1
+        self.counters.refused_samples += samples
+        self._restart_at_next_block = True
 
     def _end_segment(self) -> list:
         """Window results of the samples the gravity remover still holds when a segment ends
         before the remover's start (its first 2 s) is complete."""
         if self._gravity is None or self._windows is None:
             return []
-        return self._windows.process(self._gravity.flush())
+        held = self._gravity.held_samples
+        try:
+            return self._windows.process(self._gravity.flush())
+        except SignalShapeError:
+            self._count_refused(held)
+            return []
 
     def _start_segment(self, sample_rate_hz: float) -> None:
         settings = self.settings
@@ -287,35 +347,56 @@ class ImuComfortPipeline:
         self._windows = SlidingWindowEvaluator(
             sample_rate_hz, window_s=settings.window_s, hop_s=settings.hop_s,
             options=settings.options)
+        self._restart_at_next_block = False
         if self._record is not None:
-            self._record.start_segment()
+            self._record.start_segment(sample_rate_hz)
 
-    def _longest_segment(self, *, in_memory: bool) -> np.ndarray:
+    def _longest_segment(self, *, in_memory: bool) -> tuple[np.ndarray, int | None]:
+        """The samples of the longest segment and its index (None: no samples)."""
         if self._record is None:
             raise RuntimeError('the pipeline keeps no record: create it with keep_record=True')
         if self.closed:
             raise PipelineClosedError('the pipeline is closed: its kept record is gone')
         index = self._record.longest_segment()
         if index is None:
-            return np.empty((0, N_CHANNELS))
-        return self._record.segment(index, in_memory=in_memory)
+            return np.empty((0, N_CHANNELS)), None
+        return self._record.segment(index, in_memory=in_memory), index
 
     def record(self) -> np.ndarray:
         """The longest uninterrupted conditioned segment, (n, 3) m/s² (needs keep_record).
 
-        A new array in RAM, the caller's to keep or change.
+        Longest in time: segments may have different rates. A new array in RAM, the
+        caller's to keep or change.
         """
-        return self._longest_segment(in_memory=True)
+        return self._longest_segment(in_memory=True)[0]
+
+    def segments(self) -> dict:
+        """How the whole-ride result combines the segments of the kept record: the longest
+        one is evaluated, at its own rate (``evaluated`` is its index, None if none)."""
+        if self._record is None:
+            raise RuntimeError('the pipeline keeps no record: create it with keep_record=True')
+        return {'combined': 'longest', 'evaluated': self._record.longest_segment(),
+                'count': len(self._record.segment_lengths()),
+                'rates_hz': self._record.segment_rates(),
+                'durations_s': self._record.segment_durations()}
 
     def whole_record_result(self) -> dict:
-        """Offline evaluation of :meth:`record`, with the stream's counters attached.
+        """Offline evaluation of :meth:`record` at that segment's own rate, with the stream's
+        counters and the account of the segments attached.
 
         The record is read through a memory map of its file: the evaluation's own working
         arrays (a few times the record's size) are the memory it takes.
         """
-        samples = self._longest_segment(in_memory=False)
-        result = evaluate_record(samples, self.sample_rate_hz, options=self.settings.options)
+        samples, index = self._longest_segment(in_memory=False)
+        if index is None:
+            raise SignalShapeError(
+                'no samples to evaluate yet: every sample so far was dropped, or is still '
+                f'waiting for its rate to be estimated ({self.conditioner.awaiting_rate})')
+        rate = self._record.segment_rates()[index]
+        result = evaluate_record(samples, rate, options=self.settings.options)
         result['stream'] = self.counters.as_dict()
+        result['stream']['awaiting_rate'] = self.conditioner.awaiting_rate
+        result['segments'] = self.segments()
         return result
 
     def close(self) -> None:

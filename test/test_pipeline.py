@@ -113,7 +113,8 @@ def test_a_spilled_record_is_bit_identical_to_the_samples_and_to_the_in_memory_r
     expected = evaluate_record(longest, RATE_HZ, options=spilled.settings.options)
     for pipeline in (spilled, in_memory):
         result = pipeline.whole_record_result()
-        assert result.pop('stream') == pipeline.counters.as_dict()
+        assert result.pop('stream') == {**pipeline.counters.as_dict(), 'awaiting_rate': 0}
+        assert result.pop('segments')['evaluated'] == 1
         assert result == expected
     spilled.close()
     in_memory.close()
@@ -218,3 +219,123 @@ def test_a_segment_shorter_than_the_gravity_start_still_gives_its_windows():
     results = pipeline.push(stamps, samples)
     assert pipeline.counters.breaks == 1
     assert len(results) == 1 + 3
+
+
+# --- segments with their own rate; implausible values; refused blocks (issue 13) -----------
+
+def noise(count, seed=0):
+    rng = np.random.default_rng(seed)
+    return rng.normal(0.0, 0.3, size=(count, 3)) + np.array([0.0, 0.0, 9.81])
+
+
+def test_a_segment_is_evaluated_at_its_own_rate_after_a_change_of_rate():
+    # 60 s at 400 Hz, then 10 s at 100 Hz: the whole-ride result is the 400 Hz segment, at
+    # 400 Hz (it was evaluated at the last segment's 100 Hz: 240.6 s).
+    first = np.arange(24_000) / 400.0
+    second = first[-1] + (1 + np.arange(1000)) / 100.0
+    pipeline = ImuComfortPipeline(PipelineSettings(keep_record=True))
+    pipeline.push(np.concatenate([first, second]), noise(25_000))
+    result = pipeline.whole_record_result()
+    assert pipeline.counters.rate_changes == 1
+    assert result['sample_rate_hz'] == pytest.approx(400.0, rel=1e-9)
+    # The change is seen once the median of 32 spacings flips (16 samples of 0.01 s): those
+    # samples are still put on the 400 Hz grid, 0.16 s at most.
+    assert 60.0 <= result['duration_s'] <= 60.2
+    segments = result['segments']
+    assert segments['combined'] == 'longest' and segments['evaluated'] == 0
+    assert segments['rates_hz'][0] == pytest.approx(400.0)
+    assert segments['rates_hz'][1] == pytest.approx(100.0)
+    pipeline.close()
+
+
+def test_the_longest_segment_is_the_longest_in_time_not_in_samples():
+    # 30 s at 400 Hz (12 000 samples) against 100 s at 100 Hz (10 000 samples).
+    first = np.arange(12_000) / 400.0
+    second = first[-1] + 5.0 + np.arange(10_000) / 100.0
+    pipeline = ImuComfortPipeline(PipelineSettings(keep_record=True))
+    pipeline.push(np.concatenate([first, second]), noise(22_000, seed=1))
+    result = pipeline.whole_record_result()
+    assert result['segments']['evaluated'] == 1
+    assert result['duration_s'] == pytest.approx(100.0, abs=0.2)
+    assert result['sample_rate_hz'] == pytest.approx(100.0, rel=1e-6)
+    pipeline.close()
+
+
+def test_a_stream_that_ends_while_the_rate_of_its_last_segment_is_estimated_is_evaluated():
+    # 20 s at 200 Hz, a 10 s silence, then 10 samples: fewer than the 32 the estimate needs
+    # (it raised "SampleRateError ... got None").
+    stamps = np.concatenate([np.arange(4000) / 200.0, 30.0 + np.arange(10) / 200.0])
+    samples = noise(len(stamps), seed=2)
+    pipeline = ImuComfortPipeline(PipelineSettings(keep_record=True))
+    pipeline.push(stamps, samples)
+    result = pipeline.whole_record_result()
+    expected = evaluate_record(samples[:4000], 200.0, options=pipeline.settings.options)
+    assert result['duration_s'] == pytest.approx(20.0)
+    assert result['iso2631']['z']['aw'] == pytest.approx(expected['iso2631']['z']['aw'],
+                                                         rel=1e-9)
+    assert result['stream']['awaiting_rate'] == 10
+    pipeline.close()
+
+
+def test_a_pipeline_without_any_sample_says_so_in_one_line():
+    pipeline = ImuComfortPipeline(PipelineSettings(keep_record=True))
+    pipeline.push(np.arange(5) / 200.0, noise(5))
+    with pytest.raises(ValueError, match=r'no samples to evaluate yet.*\(5\)'):
+        pipeline.whole_record_result()
+
+
+def test_an_implausible_value_is_dropped_before_the_filters_and_counted():
+    # One finite 1e300: it poisoned the gravity remover, and every later chunk was refused.
+    stamps = np.arange(6000) / 200.0
+    samples = noise(6000, seed=3)
+    clean = samples.copy()
+    samples[1000, 2] = 1e300
+    samples[2000, 0] = -2000.0  # beyond the default 1000 m/s²
+    pipeline = ImuComfortPipeline(PipelineSettings(keep_record=True, nominal_rate_hz=200.0))
+    windows = []
+    for start in range(0, len(stamps), 50):
+        windows += pipeline.push(stamps[start:start + 50], samples[start:start + 50])
+    counters = pipeline.counters
+    assert counters.implausible == 2 and counters.dropped == 2
+    assert counters.filled_samples == 2 and counters.refused_blocks == 0
+    assert len(windows) == (6000 - 20 * 200) // 200 + 1
+    assert all(np.isfinite(window.av) for window in windows)
+    # The two holes are refilled by interpolation between their neighbours.
+    record = pipeline.record()
+    for row, axis in ((1000, 2), (2000, 0)):
+        assert record[row, axis] == pytest.approx(0.5 * (clean[row - 1, axis]
+                                                         + clean[row + 1, axis]))
+    pipeline.close()
+
+
+@pytest.mark.filterwarnings('ignore:overflow encountered')
+def test_a_refused_block_leaves_every_step_as_it_was_and_restarts_the_segment():
+    # With no plausibility limit, 1e300 reaches the gravity remover and overflows the windows'
+    # filters: the block is refused, every step is as before it, and the stream goes on in a
+    # new segment whose windows are those of a fresh pipeline on the samples after it.
+    stamps = np.arange(8000) / 200.0
+    samples = noise(8000, seed=4)
+    samples[1010, 2] = 1e300
+    settings = PipelineSettings(window_s=5.0, hop_s=1.0, nominal_rate_hz=200.0,
+                                max_abs_accel_mps2=np.inf, keep_record=True)
+    pipeline = ImuComfortPipeline(settings)
+    windows = []
+    for start in range(0, len(stamps), 50):
+        windows += pipeline.push(stamps[start:start + 50], samples[start:start + 50])
+    counters = pipeline.counters
+    assert counters.refused_blocks == 1 and counters.refused_samples == 50
+    fresh = ImuComfortPipeline(PipelineSettings(window_s=5.0, hop_s=1.0,
+                                                nominal_rate_hz=200.0))
+    after = []
+    for start in range(1050, len(stamps), 50):
+        after += fresh.push(stamps[start:start + 50] - stamps[1050], samples[start:start + 50])
+    assert len(after) > 0
+    np.testing.assert_allclose([w.av for w in windows[-len(after):]], [w.av for w in after],
+                               rtol=1e-12)
+    assert pipeline.record().shape == (8000 - 1050, 3)
+    pipeline.close()
+
+
+def test_a_plausibility_limit_must_be_positive():
+    with pytest.raises(ValueError, match='max_abs_accel_mps2 must be > 0'):
+        PipelineSettings(max_abs_accel_mps2=0.0)

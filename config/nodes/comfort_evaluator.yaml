@@ -13,6 +13,7 @@ comfort_evaluator:
     remove_gravity: true        # remove gravity and a slowly varying tilt
     expected_frame_id: ""       # empty: the first frame_id received
     nominal_rate_hz: 0.0        # 0: estimated from the header stamps
+    max_abs_accel_mps2: 1000.0  # larger |values| are dropped before any filter (implausible)
     max_fill_s: 0.25            # longer gaps restart the filters
     reliable: false             # false: sensor-data (best effort) subscription
     queue_depth: 1000

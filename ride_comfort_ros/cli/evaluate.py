@@ -24,6 +24,7 @@ from ride_comfort_ros.comfort.weighting import WEIGHTING_NAMES
 from ride_comfort_ros.io.csv_records import RecordFileError, read_acceleration_csv
 from ride_comfort_ros.io.errors import BagError
 from ride_comfort_ros.io.sample_stream import StampedSampleConditioner, count_clipped
+from ride_comfort_ros.pipeline import MAX_ABS_ACCEL_MPS2
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -105,33 +106,53 @@ def read_bag_samples(path: str, topic: str, *, progress=None):
     """The bag's Imu samples on one uniform grid, and what had to be done to get them.
 
     The samples go through the stream conditioner that the evaluator node uses (so a bag gives
-    what the node would give live): gaps up to 0.25 s are filled, and if the stream breaks,
-    the longest uninterrupted segment is evaluated and the rest reported.
+    what the node would give live): gaps up to 0.25 s are filled, implausible values dropped,
+    and if the stream breaks (a long gap, a change of rate), the longest segment in time is
+    evaluated, at its own rate, and the rest reported.
     """
     from ride_comfort_ros.io.bags import read_imu_bag
 
     record = read_imu_bag(path, topic=topic, progress=progress)
-    conditioner = StampedSampleConditioner(nominal_rate_hz=record.sample_rate_hz)
+    # The bag's rate (from all its stamps) is the most exact one; only when the rate changes
+    # within the bag does every segment need its own estimate.
+    conditioner = StampedSampleConditioner(nominal_rate_hz=record.sample_rate_hz,
+                                           max_abs_value=MAX_ABS_ACCEL_MPS2)
     blocks = conditioner.push(record.elapsed_s, record.accel)
-    segments, current = [], []
+    if conditioner.counters.rate_changes:
+        conditioner = StampedSampleConditioner(max_abs_value=MAX_ABS_ACCEL_MPS2)
+        blocks = conditioner.push(record.elapsed_s, record.accel)
+    segments: list[tuple[float, list[np.ndarray]]] = []  # (rate, parts) of each segment
     for block in blocks:
-        if block.starts_segment and current:
-            segments.append(current)
-            current = []
-        current.append(block.values)
-    if current:
-        segments.append(current)
-    longest = max((np.concatenate(parts) for parts in segments), key=len,
-                  default=np.empty((0, 3)))
+        if block.starts_segment or not segments:
+            segments.append((block.sample_rate_hz, []))
+        segments[-1][1].append(block.values)
+    joined = [(rate, np.concatenate(parts)) for rate, parts in segments]
+    rate, longest = max(joined, key=lambda segment: len(segment[1]) / segment[0],
+                        default=(record.sample_rate_hz, np.empty((0, 3))))
     notes = list(record.problems.describe())
     if len(segments) > 1:
         notes.append(f'the stream breaks into {len(segments)} segments; the longest '
-                     f'({len(longest)} of {record.n_samples} samples) is evaluated')
+                     f'({len(longest)} of {record.n_samples} samples, {len(longest) / rate:.1f} s '
+                     f'at {rate:.6g} Hz) is evaluated')
+    if conditioner.awaiting_rate:
+        notes.append(f'the last {conditioner.awaiting_rate} samples, after a break, are too '
+                     'few to estimate their rate (not evaluated)')
     information = {'source': record.source, 'kind': 'bag', 'topic': topic,
                    'frame_id': record.frame_id, 'samples_read': record.n_samples,
                    'samples_evaluated': len(longest), 'stream': conditioner.counters.as_dict(),
                    'problems': notes}
-    return longest, record.sample_rate_hz, information
+    return longest, rate, information
+
+
+def _refuse_implausible(path: str, accel: np.ndarray) -> None:
+    """A CSV value beyond the plausible range is refused, naming its row, as a NaN is: a
+    whole record has no stream to drop it from without a hole."""
+    beyond = np.abs(accel) > MAX_ABS_ACCEL_MPS2
+    if beyond.any():
+        row, column = np.argwhere(beyond)[0]
+        raise UsageError(f'{path}: row {row + 2}, column a{"xyz"[column]}: acceleration '
+                         f'{accel[row, column]:.6g} m/s² is beyond the plausible '
+                         f'{MAX_ABS_ACCEL_MPS2:g} m/s² (wrong unit, or a corrupt value?)')
 
 
 def run(args: argparse.Namespace) -> int:
@@ -146,6 +167,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             record = read_acceleration_csv(args.file, rate_hz=args.rate)
             accel, rate = record.accel, record.sample_rate_hz
+            _refuse_implausible(args.file, accel)
             information = {'source': record.source, 'kind': 'csv',
                            'samples_read': len(accel), 'samples_evaluated': len(accel),
                            'problems': []}

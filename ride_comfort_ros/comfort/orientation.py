@@ -100,6 +100,16 @@ class GravityTiltRemover:
         self._held = []
         return self._start(start)
 
+    def save_state(self) -> tuple:
+        """An opaque snapshot of the state, for :meth:`restore_state` (no array is copied:
+        the state arrays are replaced, never changed in place)."""
+        return tuple(self._held), self._state
+
+    def restore_state(self, saved: tuple) -> None:
+        """Go back to a state returned by :meth:`save_state`."""
+        held, self._state = saved
+        self._held = list(held)
+
     def flush(self) -> np.ndarray:
         """The samples still held (a stream shorter than the start), processed now."""
         if self._state is not None or not self._held:

@@ -223,6 +223,30 @@ class SlidingWindowEvaluator:
         self._s_first = 1  # block number (1-based) of the first kept 5-s block
         self._s_count = 0
 
+    # What a block changes; each is replaced by a new object, never changed in place, so a
+    # snapshot holds references, not copies.
+    _STATE_ATTRIBUTES = ('_tail', '_exp_state', '_g_sums', '_g_max', '_g_count', '_s_wz10',
+                         '_s_rms', '_s_first', '_s_count')
+
+    def save_state(self) -> tuple:
+        """An opaque snapshot of the stream state, for :meth:`restore_state` (cheap: it copies
+        only the filters' few state values)."""
+        filters = [f for f in (*self._filters, *self._en_filters) if f is not None]
+        return ([f.save_state() for f in filters],
+                [getattr(self, name) for name in self._STATE_ATTRIBUTES],
+                (self._g_reducer._partial, self._g_reducer._count), self._s_cutter._pending)
+
+    def restore_state(self, saved: tuple) -> None:
+        """Go back to a state returned by :meth:`save_state`."""
+        filter_states, values, reducer, pending = saved
+        filters = [f for f in (*self._filters, *self._en_filters) if f is not None]
+        for weighting_filter, state in zip(filters, filter_states, strict=True):
+            weighting_filter.restore_state(state)
+        for name, value in zip(self._STATE_ATTRIBUTES, values, strict=True):
+            setattr(self, name, value)
+        self._g_reducer._partial, self._g_reducer._count = reducer
+        self._s_cutter._pending = pending
+
     def _weighted(self, data: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
         """The ISO and EN 12299 weighted columns; all filters advance, or none does."""
         filters = [f for f in (*self._filters, *self._en_filters) if f is not None]

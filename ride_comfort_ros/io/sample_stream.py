@@ -8,6 +8,9 @@ keeps its state explicitly, so pushing samples one by one or in batches gives th
 What it does with each kind of input (each one is counted in :class:`StreamCounters`):
 
 - non-finite values (NaN, Inf): the sample is dropped (``non_finite``);
+- values beyond the sensor's plausible range (``max_abs_value``, e.g. 1000 m/s² for an
+  accelerometer): the sample is dropped (``implausible``) before it can reach a filter, where
+  one 1e300 would overflow the state and spoil every later sample;
 - a stamp equal to the last accepted one: dropped as a duplicate (``duplicates``);
 - a stamp before the last accepted one: dropped as out of order (``out_of_order``);
 - jitter: a sample is put on the next slot of the uniform grid when its stamp is within half a
@@ -37,6 +40,7 @@ class StreamCounters:
     received: int = 0
     used: int = 0
     non_finite: int = 0
+    implausible: int = 0
     duplicates: int = 0
     out_of_order: int = 0
     filled_samples: int = 0
@@ -44,10 +48,12 @@ class StreamCounters:
     breaks: int = 0
     rate_changes: int = 0
     clipped: int = 0
+    refused_blocks: int = 0
+    refused_samples: int = 0
 
     @property
     def dropped(self) -> int:
-        return self.non_finite + self.duplicates + self.out_of_order
+        return self.non_finite + self.implausible + self.duplicates + self.out_of_order
 
     def as_dict(self) -> dict[str, int]:
         values = {name: getattr(self, name) for name in self.__dataclass_fields__}
@@ -165,6 +171,9 @@ class StampedSampleConditioner:
         in practice change by factors (100 -> 200 Hz).
     nominal_rate_hz : float or None
         A known rate, Hz; skips the estimate (stamps are still checked against it).
+    max_abs_value : float
+        Largest plausible magnitude of a value (unit of the values); a sample with a value
+        beyond it is dropped and counted as ``implausible``. Default: no limit.
     """
 
     n_channels: int = 3
@@ -172,6 +181,7 @@ class StampedSampleConditioner:
     max_fill_s: float = 0.25
     rate_tolerance: float = 0.25
     nominal_rate_hz: float | None = None
+    max_abs_value: float = np.inf
     counters: StreamCounters = field(default_factory=StreamCounters)
 
     def __post_init__(self):
@@ -184,6 +194,8 @@ class StampedSampleConditioner:
             raise ValueError(f'max_fill_s must be >= 0 s, got {self.max_fill_s}')
         if self.nominal_rate_hz is not None and not self.nominal_rate_hz > 0.0:
             raise ValueError(f'nominal_rate_hz must be > 0 Hz, got {self.nominal_rate_hz}')
+        if not self.max_abs_value > 0.0:
+            raise ValueError(f'max_abs_value must be > 0, got {self.max_abs_value}')
         self._pending: list[tuple[float, np.ndarray]] = []  # stamps waiting for a rate
         self._timing: _Timing | None = None
         self._recent_spacings: deque[float] = deque(maxlen=self.rate_estimation_samples)
@@ -194,6 +206,12 @@ class StampedSampleConditioner:
     def sample_rate_hz(self) -> float | None:
         """The rate of the current segment, Hz, or None while it is being estimated."""
         return None if self._timing is None else self._timing.sample_rate_hz
+
+    @property
+    def awaiting_rate(self) -> int:
+        """Samples taken in and held while the rate of a new segment is being estimated (they
+        come out once ``rate_estimation_samples`` stamps are in)."""
+        return len(self._pending)
 
     def push(self, stamps_s, values) -> list[UniformBlock]:
         """Take samples in arrival order; return the uniform blocks that are complete.
@@ -241,7 +259,9 @@ class StampedSampleConditioner:
         if (timing is None or len(stamps) == 0
                 or len(self._recent_spacings) < self._recent_spacings.maxlen):
             return None
-        if not (np.all(np.isfinite(samples)) and np.all(np.isfinite(stamps))):
+        # abs <= limit is false for NaN too: one comparison checks both
+        if not (np.all(np.abs(samples) <= self.max_abs_value) and np.all(np.isfinite(samples))
+                and np.all(np.isfinite(stamps))):
             return None
         period = 1.0 / timing.sample_rate_hz
         spacings = np.diff(stamps, prepend=timing.last_stamp_s)
@@ -269,6 +289,9 @@ class StampedSampleConditioner:
         counters.received += 1
         if not np.all(np.isfinite(sample)) or not np.isfinite(stamp):
             counters.non_finite += 1
+            return
+        if np.any(np.abs(sample) > self.max_abs_value):
+            counters.implausible += 1
             return
         if self._clip.flags(sample[None, :])[0]:
             counters.clipped += 1

@@ -24,7 +24,7 @@ from ride_comfort_ros.comfort.windows import WindowResult
 from ride_comfort_ros.io.bags import decode_imu_cdr
 from ride_comfort_ros.nodes.parameters import ParameterSpec, declare_parameters
 from ride_comfort_ros.nodes.runner import run_node
-from ride_comfort_ros.pipeline import ImuComfortPipeline, PipelineSettings
+from ride_comfort_ros.pipeline import MAX_ABS_ACCEL_MPS2, ImuComfortPipeline, PipelineSettings
 
 # Published values, each on comfort/<name>. Names may grow, never change.
 COMFORT_TOPICS = (
@@ -34,8 +34,8 @@ COMFORT_TOPICS = (
 
 
 # Counters that make the evaluator log a warning when they grow.
-PROBLEMS = ('non_finite', 'duplicates', 'out_of_order', 'gaps', 'breaks', 'rate_changes',
-            'clipped', 'undecodable')
+PROBLEMS = ('non_finite', 'implausible', 'refused_blocks', 'duplicates', 'out_of_order',
+            'gaps', 'breaks', 'rate_changes', 'clipped', 'undecodable')
 
 
 def window_values(result: WindowResult) -> dict[str, float | None]:
@@ -80,6 +80,9 @@ PARAMETERS = [
     ParameterSpec('nominal_rate_hz', 0.0,
                   'Sample rate if known; 0 estimates it from the header stamps', 'Hz',
                   0.0, 100000.0),
+    ParameterSpec('max_abs_accel_mps2', MAX_ABS_ACCEL_MPS2,
+                  'Largest plausible acceleration magnitude; a sample beyond it is dropped '
+                  'before any filter and counted (implausible)', 'm/s^2', 1.0, 1.0e9),
     ParameterSpec('max_fill_s', 0.25,
                   'Longest gap filled by interpolation; longer gaps restart the filters', 's',
                   0.0, 10.0),
@@ -132,7 +135,8 @@ class ComfortEvaluator(Node):
         return PipelineSettings(
             window_s=values['window_s'], hop_s=values['hop_s'], options=options,
             nominal_rate_hz=values['nominal_rate_hz'] or None,
-            max_fill_s=values['max_fill_s'], keep_record=values['keep_record'])
+            max_fill_s=values['max_fill_s'], keep_record=values['keep_record'],
+            max_abs_accel_mps2=values['max_abs_accel_mps2'])
 
     def _reject_changes(self, parameters) -> SetParametersResult:
         # The pipeline is built once; a change would silently mix two configurations.
@@ -226,8 +230,9 @@ class ComfortEvaluator(Node):
         status = DiagnosticStatus()
         status.name = f'{self.get_name()}: {self.subscription.topic_name}'
         status.hardware_id = self.frame_id or ''
-        problems = (counters['dropped'] + self.wrong_frame + counters['breaks']
-                    + counters['clipped'] + self.wrong_type_publishers + self.undecodable)
+        problems = (counters['dropped'] + counters['refused_blocks'] + self.wrong_frame
+                    + counters['breaks'] + counters['clipped'] + self.wrong_type_publishers
+                    + self.undecodable)
         status.level = DiagnosticStatus.OK if problems == 0 else DiagnosticStatus.WARN
         labels = [] if result is None else list(window_labels(result).items())
         status.message = '; '.join(f'{key}: {value}' for key, value in labels) or 'running'

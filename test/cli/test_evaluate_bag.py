@@ -65,3 +65,22 @@ def test_bag_errors_are_one_line_without_a_traceback(tmp_path, capsys):
     (tmp_path / 'not_a_bag').mkdir()
     assert main(['evaluate', str(tmp_path / 'not_a_bag')]) == 2
     assert 'metadata.yaml' in capsys.readouterr().err
+
+
+def test_a_bag_whose_rate_changes_evaluates_its_longest_segment_at_that_segments_rate(
+        tmp_path, capsys):
+    # 30 s at 400 Hz, then 60 s at 100 Hz: the bag's median rate is 400 Hz (12 000 spacings
+    # of 2.5 ms against 6000 of 10 ms), yet the longest segment in time is the 100 Hz one,
+    # and it must be evaluated at 100 Hz (it was evaluated at 400 Hz, 4 times too short).
+    rng = np.random.default_rng(5)
+    first = np.arange(12_000) / 400.0
+    second = first[-1] + (1 + np.arange(6000)) / 100.0
+    t = np.concatenate([first, second])
+    accel = rng.normal(0.0, 0.3, (len(t), 3)) + np.array([0.0, 0.0, 9.81])
+    write_imu_bag(tmp_path / 'bag', t, accel)
+    result = evaluate_json(capsys, str(tmp_path / 'bag'))
+    assert result['input']['stream']['rate_changes'] == 1
+    assert result['sample_rate_hz'] == pytest.approx(100.0, rel=1e-6)
+    # The change is seen after 16 samples of the new rate (median of 32 spacings).
+    assert 59.8 <= result['duration_s'] <= 60.0
+    assert any('longest' in note for note in result['input']['problems'])

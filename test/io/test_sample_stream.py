@@ -80,6 +80,24 @@ def test_non_finite_duplicate_and_backwards_samples_are_dropped_and_counted():
     np.testing.assert_allclose(out[40], values[39] + (values[42] - values[39]) / 3)
 
 
+@pytest.mark.parametrize('batch', [1, 7, 1000])
+def test_values_beyond_the_plausible_range_are_dropped_counted_and_refilled(batch):
+    stamps, values = uniform_stream(100)
+    values[30, 2] = 1e300
+    values[31, 0] = -1000.5
+    values[60, 1] = 1000.0  # at the limit: plausible, kept
+    conditioner = StampedSampleConditioner(nominal_rate_hz=RATE_HZ, max_abs_value=1000.0)
+    blocks = []
+    for start in range(0, len(stamps), batch):  # the batch path and the per-sample path
+        blocks += conditioner.push(stamps[start:start + batch], values[start:start + batch])
+    out = concatenated(blocks)
+    counters = conditioner.counters
+    assert counters.implausible == 2 and counters.non_finite == 0 and counters.dropped == 2
+    assert counters.filled_samples == 2 and len(out) == 100
+    np.testing.assert_allclose(out[30], values[29] + (values[32] - values[29]) / 3)
+    assert out[60, 1] == 1000.0
+
+
 def test_a_short_gap_is_filled_by_linear_interpolation():
     stamps, values = uniform_stream(100)
     keep = np.r_[0:50, 55:100]  # 5 samples (25 ms) lost
@@ -119,6 +137,7 @@ def test_a_change_of_rate_is_detected_and_the_new_rate_estimated():
     ('max_fill_s', -1.0, 'max_fill_s'),
     ('nominal_rate_hz', 0.0, 'nominal_rate_hz'),
     ('rate_estimation_samples', 2, 'rate_estimation_samples'),
+    ('max_abs_value', 0.0, 'max_abs_value'),
 ])
 def test_impossible_settings_are_refused_with_the_name_of_the_setting(argument, value, message):
     with pytest.raises(ValueError, match=message):

@@ -47,6 +47,27 @@ def test_inf_samples_are_dropped_counted_and_leave_the_result_at_the_closed_form
     assert values['non_finite'] == '2' and values['dropped'] == '2'
 
 
+@pytest.mark.ros
+def test_an_implausible_sample_is_dropped_and_the_node_keeps_evaluating(
+        harness_factory, spin_until):
+    # One finite 1e300 used to overflow the gravity remover: every later chunk was refused and
+    # the error escaped flush(), which ended the node.
+    harness = harness_factory(window_s=4.0, hop_s=1.0)
+    stamps, signal = sine_ride(8.0, (0.0, 0.0, 0.5), (1.0, 1.0, 5.0))
+    signal[700, 2] = 1e300
+    signal[1250, 1] = 5000.0  # beyond max_abs_accel_mps2 (1000 m/s²)
+    harness.feed(spin_until, stamps, signal)
+    counters = harness.evaluator.pipeline.counters
+    assert counters.implausible == 2 and counters.refused_blocks == 0
+    assert counters.used == len(stamps) - 2
+    assert all_finite(harness.values)
+    assert harness.values['aw_z'][-1] == pytest.approx(
+        closed_form_aw(0.5, 5.0, 'Wk'), rel=CLOSED_FORM_TOLERANCE)
+    status, values = harness.status()
+    assert status.level == status.WARN
+    assert values['implausible'] == '2' and values['dropped'] == '2'
+
+
 def plateau_excess(values: np.ndarray, level: float) -> int:
     """Samples at ``level`` that are the third or later of their run (what a detector of
     saturation that needs three equal samples in a row can flag)."""
@@ -146,8 +167,15 @@ def with_backwards_stamp(rows):
     return rows
 
 
+def with_implausible_value(rows):
+    rows[200, 2] = 1e300  # finite, but no accelerometer on a vehicle reads 1e300 m/s²
+    return rows
+
+
 BAD_CSVS = [
     ('inf', with_inf, ['row 302', 'column az', 'non-finite']),
+    ('implausible', with_implausible_value, ['row 202', 'column ay', '1e+300',
+                                             'plausible 1000 m/s²']),
     ('duplicate stamp', with_duplicate_stamp, ['row 402', 'must increase']),
     ('backwards stamp', with_backwards_stamp, ['row 402', 'must increase']),
 ]
