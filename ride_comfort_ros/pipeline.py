@@ -19,9 +19,10 @@ spilled, as raw float64, to an anonymous temporary file (:class:`SpilledRecord`)
 costs disk, not memory. Close the pipeline (or let it be garbage-collected) to release it.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import os
 import tempfile
+from types import MappingProxyType
 import weakref
 
 import numpy as np
@@ -29,6 +30,7 @@ import numpy as np
 from ride_comfort_ros.comfort.errors import SignalShapeError
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions, evaluate_record
 from ride_comfort_ros.comfort.orientation import GravityTiltRemover
+from ride_comfort_ros.comfort.results import ComfortResult, SegmentsAccount
 from ride_comfort_ros.comfort.windows import SlidingWindowEvaluator
 from ride_comfort_ros.io.sample_stream import StampedSampleConditioner, UniformBlock
 
@@ -370,17 +372,22 @@ class ImuComfortPipeline:
         """
         return self._longest_segment(in_memory=True)[0]
 
-    def segments(self) -> dict:
+    def segments(self) -> SegmentsAccount:
         """How the whole-ride result combines the segments of the kept record: the longest
         one is evaluated, at its own rate (``evaluated`` is its index, None if none)."""
         if self._record is None:
             raise RuntimeError('the pipeline keeps no record: create it with keep_record=True')
-        return {'combined': 'longest', 'evaluated': self._record.longest_segment(),
-                'count': len(self._record.segment_lengths()),
-                'rates_hz': self._record.segment_rates(),
-                'durations_s': self._record.segment_durations()}
+        return SegmentsAccount(combined='longest', evaluated=self._record.longest_segment(),
+                               count=len(self._record.segment_lengths()),
+                               rates_hz=tuple(self._record.segment_rates()),
+                               durations_s=tuple(self._record.segment_durations()))
 
-    def whole_record_result(self) -> dict:
+    def stream_account(self) -> MappingProxyType:
+        """The stream conditioner's counters and the samples still waiting for a rate."""
+        return MappingProxyType({**self.counters.as_dict(),
+                                 'awaiting_rate': self.conditioner.awaiting_rate})
+
+    def whole_record_result(self) -> ComfortResult:
         """Offline evaluation of :meth:`record` at that segment's own rate, with the stream's
         counters and the account of the segments attached.
 
@@ -394,10 +401,7 @@ class ImuComfortPipeline:
                 f'waiting for its rate to be estimated ({self.conditioner.awaiting_rate})')
         rate = self._record.segment_rates()[index]
         result = evaluate_record(samples, rate, options=self.settings.options)
-        result['stream'] = self.counters.as_dict()
-        result['stream']['awaiting_rate'] = self.conditioner.awaiting_rate
-        result['segments'] = self.segments()
-        return result
+        return replace(result, stream=self.stream_account(), segments=self.segments())
 
     def close(self) -> None:
         """Delete the kept record (and its temporary file); no more samples are taken."""

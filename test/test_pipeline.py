@@ -1,5 +1,6 @@
 """The streaming comfort chain on the real rides of ../shared: gravity, tilt, noise, shocks."""
 
+import dataclasses
 import gc
 import json
 import os
@@ -44,11 +45,11 @@ def test_a_real_ride_streams_through_the_chain_as_it_evaluates_offline(name):
                               options=EvaluationOptions(remove_gravity_tilt=True))
     streamed = pipeline.whole_record_result()
     for axis in 'xyz':
-        assert streamed['iso2631'][axis]['aw'] == pytest.approx(
-            offline['iso2631'][axis]['aw'], rel=1e-12)
+        assert streamed.iso2631.axis(axis).aw == pytest.approx(
+            offline.iso2631.axis(axis).aw, rel=1e-12)
     # Gravity (about 9.8-10.2 m/s² on z, and on a 42° tilted phone) is gone: what is left is
     # vibration of a vehicle in service, ISO 2631-1 Annex C's range of 0.05 to 2 m/s².
-    assert 0.05 < streamed['iso2631']['av'] < 2.0
+    assert 0.05 < streamed.iso2631.av < 2.0
 
 
 # --- the kept record: spilled to a temporary file, read back bit for bit -------------------
@@ -113,9 +114,9 @@ def test_a_spilled_record_is_bit_identical_to_the_samples_and_to_the_in_memory_r
     expected = evaluate_record(longest, RATE_HZ, options=spilled.settings.options)
     for pipeline in (spilled, in_memory):
         result = pipeline.whole_record_result()
-        assert result.pop('stream') == {**pipeline.counters.as_dict(), 'awaiting_rate': 0}
-        assert result.pop('segments')['evaluated'] == 1
-        assert result == expected
+        assert result.stream == {**pipeline.counters.as_dict(), 'awaiting_rate': 0}
+        assert result.segments.evaluated == 1
+        assert dataclasses.replace(result, stream=None, segments=None) == expected
     spilled.close()
     in_memory.close()
 
@@ -237,14 +238,14 @@ def test_a_segment_is_evaluated_at_its_own_rate_after_a_change_of_rate():
     pipeline.push(np.concatenate([first, second]), noise(25_000))
     result = pipeline.whole_record_result()
     assert pipeline.counters.rate_changes == 1
-    assert result['sample_rate_hz'] == pytest.approx(400.0, rel=1e-9)
+    assert result.sample_rate_hz == pytest.approx(400.0, rel=1e-9)
     # The change is seen once the median of 32 spacings flips (16 samples of 0.01 s): those
     # samples are still put on the 400 Hz grid, 0.16 s at most.
-    assert 60.0 <= result['duration_s'] <= 60.2
-    segments = result['segments']
-    assert segments['combined'] == 'longest' and segments['evaluated'] == 0
-    assert segments['rates_hz'][0] == pytest.approx(400.0)
-    assert segments['rates_hz'][1] == pytest.approx(100.0)
+    assert 60.0 <= result.duration_s <= 60.2
+    segments = result.segments
+    assert segments.combined == 'longest' and segments.evaluated == 0
+    assert segments.rates_hz[0] == pytest.approx(400.0)
+    assert segments.rates_hz[1] == pytest.approx(100.0)
     pipeline.close()
 
 
@@ -255,9 +256,9 @@ def test_the_longest_segment_is_the_longest_in_time_not_in_samples():
     pipeline = ImuComfortPipeline(PipelineSettings(keep_record=True))
     pipeline.push(np.concatenate([first, second]), noise(22_000, seed=1))
     result = pipeline.whole_record_result()
-    assert result['segments']['evaluated'] == 1
-    assert result['duration_s'] == pytest.approx(100.0, abs=0.2)
-    assert result['sample_rate_hz'] == pytest.approx(100.0, rel=1e-6)
+    assert result.segments.evaluated == 1
+    assert result.duration_s == pytest.approx(100.0, abs=0.2)
+    assert result.sample_rate_hz == pytest.approx(100.0, rel=1e-6)
     pipeline.close()
 
 
@@ -270,10 +271,10 @@ def test_a_stream_that_ends_while_the_rate_of_its_last_segment_is_estimated_is_e
     pipeline.push(stamps, samples)
     result = pipeline.whole_record_result()
     expected = evaluate_record(samples[:4000], 200.0, options=pipeline.settings.options)
-    assert result['duration_s'] == pytest.approx(20.0)
-    assert result['iso2631']['z']['aw'] == pytest.approx(expected['iso2631']['z']['aw'],
+    assert result.duration_s == pytest.approx(20.0)
+    assert result.iso2631.z.aw == pytest.approx(expected.iso2631.z.aw,
                                                          rel=1e-9)
-    assert result['stream']['awaiting_rate'] == 10
+    assert result.stream['awaiting_rate'] == 10
     pipeline.close()
 
 

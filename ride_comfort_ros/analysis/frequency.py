@@ -15,7 +15,10 @@ For a linear vehicle ``M q̈ + C q̇ + K q = K_u u + C_u u̇`` at speed V:
 Everything is vectorised over frequency (one batched ``np.linalg.solve``).
 """
 
+from collections.abc import Mapping
+import dataclasses
 from functools import lru_cache
+from types import MappingProxyType
 
 import numpy as np
 
@@ -170,7 +173,54 @@ def acceleration_psd(model, *, speed_mps: float, f_hz, input_csd,
     return result
 
 
-def analyze(model, *, speed_mps: float, profile, f_hz=None, options=None) -> dict:
+@dataclasses.dataclass(frozen=True)
+class FrequencyGrid:
+    """Analysis frequencies, Hz."""
+
+    min: float
+    max: float
+    count: int
+
+
+@dataclasses.dataclass(frozen=True)
+class FrequencyAnalysis:
+    """The frequency-domain comfort of a vehicle at a speed on a profile.
+
+    Attributes
+    ----------
+    vehicle, profile, point : str
+        Vehicle and profile names, and the vehicle's default measurement point.
+    speed_kmh, speed_mps : float
+        The speed.
+    frequency_hz : FrequencyGrid
+        The analysis frequencies (min, max, count).
+    points : mapping of str to ComfortResult
+        The ``evaluate_spectra`` result of every point, with ``rms_acceleration``.
+    """
+
+    vehicle: str
+    speed_kmh: float
+    speed_mps: float
+    profile: str
+    point: str
+    frequency_hz: FrequencyGrid
+    points: Mapping
+
+    @property
+    def default(self):
+        """The :class:`ComfortResult` of the default point."""
+        return self.points[self.point]
+
+    def json_layout(self) -> dict:
+        """What ``analyze --json`` prints: the default point's result at top level, then the
+        rest."""
+        return {**self.default.fields(),
+                **{field.name: getattr(self, field.name)
+                   for field in dataclasses.fields(self)}}
+
+
+def analyze(model, *, speed_mps: float, profile, f_hz=None, options=None
+            ) -> FrequencyAnalysis:
     """Frequency-domain ride comfort of ``model`` on ``profile`` at ``speed_mps``.
 
     Parameters
@@ -188,14 +238,14 @@ def analyze(model, *, speed_mps: float, profile, f_hz=None, options=None) -> dic
 
     Returns
     -------
-    dict
-        The default point's ``evaluate_spectra`` result at top level (``iso2631``,
-        ``sperling``, ...), plus ``vehicle``, ``speed_kmh``, ``speed_mps``, ``profile``,
-        ``point`` (the default point), ``frequency_hz`` ({min, max, count}),
-        ``rms_acceleration`` (unweighted, m/s², per axis) and ``points``
-        ({name: result with its own ``rms_acceleration``}).
+    FrequencyAnalysis
+        Every point's ``evaluate_spectra`` result (with ``rms_acceleration``, unweighted,
+        m/s², per axis) under ``points``; ``default`` is the default point's. Its JSON
+        (:func:`~ride_comfort_ros.comfort.results.result_to_json`) has the default point's
+        result at top level.
     """
     from ride_comfort_ros.comfort.evaluate import evaluate_spectra
+    from ride_comfort_ros.comfort.results import AxisValues
     from ride_comfort_ros.roughness.cross_spectra import cross_spectral_matrix
     from ride_comfort_ros.roughness.spectra import load_profile
 
@@ -210,18 +260,11 @@ def analyze(model, *, speed_mps: float, profile, f_hz=None, options=None) -> dic
     spectra = acceleration_psd(model, speed_mps=speed, f_hz=f, input_csd=input_csd)
     points = {}
     for name, psd in spectra.items():
-        result = dict(evaluate_spectra(f, psd, options=options))
-        result['rms_acceleration'] = {axis: float(np.sqrt(np.trapezoid(psd[axis], f)))
-                                      for axis in AXES}
-        points[name] = result
-    summary = dict(points[model.default_point])
-    summary.update({
-        'vehicle': model.name,
-        'speed_kmh': kmh_from_mps(speed),
-        'speed_mps': speed,
-        'profile': getattr(profile, 'name', str(profile)),
-        'point': model.default_point,
-        'frequency_hz': {'min': float(f.min()), 'max': float(f.max()), 'count': int(f.size)},
-        'points': points,
-    })
-    return summary
+        rms = AxisValues(*(float(np.sqrt(np.trapezoid(psd[axis], f))) for axis in AXES))
+        points[name] = dataclasses.replace(evaluate_spectra(f, psd, options=options),
+                                           rms_acceleration=rms)
+    return FrequencyAnalysis(
+        vehicle=model.name, speed_kmh=kmh_from_mps(speed), speed_mps=speed,
+        profile=getattr(profile, 'name', str(profile)), point=model.default_point,
+        frequency_hz=FrequencyGrid(float(f.min()), float(f.max()), int(f.size)),
+        points=MappingProxyType(points))

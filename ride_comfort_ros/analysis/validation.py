@@ -124,18 +124,18 @@ def compare_methods(model, profile, *, speed_mps: float, duration_s: float,
     axes, sperling = [], []
     for index, point in enumerate(model.points):
         time_result = evaluate_record(outputs[:, index, :3], sample_rate_hz, options=options)
-        frequency_result = frequency['points'][point.name]
+        frequency_result = frequency.points[point.name]
         for axis in AXES:
-            weighting = time_result['iso2631'][axis]['weighting']
+            weighting = time_result.iso2631.axis(axis).weighting
             axes.append(AxisComparison(
                 point=point.name, axis=axis, weighting=weighting,
-                aw_time=time_result['iso2631'][axis]['aw'],
-                aw_frequency=frequency_result['iso2631'][axis]['aw'],
+                aw_time=time_result.iso2631.axis(axis).aw,
+                aw_frequency=frequency_result.iso2631.axis(axis).aw,
                 relative_std=aw_relative_std(f, spectra[point.name][axis], weighting,
                                              duration_s)))
         for direction in ('vertical', 'lateral'):
             sperling.append(SperlingComparison(
                 point=point.name, direction=direction,
-                wz_time=time_result['sperling'][direction],
-                wz_frequency=frequency_result['sperling'][direction]))
+                wz_time=getattr(time_result.sperling, direction),
+                wz_frequency=getattr(frequency_result.sperling, direction)))
     return axes, sperling

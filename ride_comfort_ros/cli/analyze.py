@@ -11,6 +11,7 @@ import argparse
 import json
 
 from ride_comfort_ros.analysis import AnalysisError, analyze
+from ride_comfort_ros.analysis.frequency import FrequencyAnalysis
 from ride_comfort_ros.cli import UsageError
 from ride_comfort_ros.cli.modes import (
     add_vehicle_arguments,
@@ -41,20 +42,20 @@ def _number(value, digits=3) -> str:
     return '-' if value is None else f'{value:.{digits}f}'
 
 
-def format_table(result: dict) -> str:
+def format_table(result: FrequencyAnalysis) -> str:
     """The readable form of an :func:`analyze` result."""
-    lines = [f"{result['vehicle']} at {result['speed_kmh']:.1f} km/h on {result['profile']} "
-             f"({result['frequency_hz']['count']} frequencies, "
-             f"{result['frequency_hz']['min']:g}-{result['frequency_hz']['max']:g} Hz)", '',
+    grid = result.frequency_hz
+    lines = [f'{result.vehicle} at {result.speed_kmh:.1f} km/h on {result.profile} '
+             f'({grid.count} frequencies, {grid.min:g}-{grid.max:g} Hz)', '',
              'point              a_w x    a_w y    a_w z    a_v  (m/s²)  Sperling Wz v / l   '
              'comfort (ISO 2631-1 Annex C)']
-    for name, point in result['points'].items():
-        iso, sperling = point['iso2631'], point['sperling']
-        marker = '*' if name == result['point'] else ' '
-        values = '  '.join(f"{_number(iso[axis]['aw']):>7}" for axis in 'xyz')
-        lines.append(f"{marker}{name:<17} {values}  {_number(iso['av']):>7}        "
-                     f"{_number(sperling['vertical'], 2)} / {_number(sperling['lateral'], 2)}"
-                     f"         {', '.join(iso.get('comfort') or []) or '-'}")
+    for name, point in result.points.items():
+        iso, sperling = point.iso2631, point.sperling
+        marker = '*' if name == result.point else ' '
+        values = '  '.join(f"{_number(iso.axis(axis).aw):>7}" for axis in 'xyz')
+        lines.append(f"{marker}{name:<17} {values}  {_number(iso.av):>7}        "
+                     f"{_number(sperling.vertical, 2)} / {_number(sperling.lateral, 2)}"
+                     f"         {', '.join(iso.comfort) or '-'}")
     lines += ['', '* default point (top level of --json)']
     return '\n'.join(lines)
 

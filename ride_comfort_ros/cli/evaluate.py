@@ -3,14 +3,18 @@
 FILE is a CSV with a header ``t,ax,ay,az`` (s, m/s²; x longitudinal, y lateral, z vertical; t
 may be left out when ``--rate`` is given), or a rosbag2 bag (a directory with metadata.yaml, or
 its .db3 / .mcap file) whose ``--topic`` carries sensor_msgs/Imu. Without ``--json`` a readable
-table is printed; with it, one JSON object in the layout of
-:func:`ride_comfort_ros.comfort.evaluate.evaluate_record`, plus ``input``.
+table is printed; with it, one JSON object: the
+:class:`~ride_comfort_ros.comfort.results.ComfortResult` of
+:func:`ride_comfort_ros.comfort.evaluate.evaluate_record` with its ``input`` account, through
+:func:`~ride_comfort_ros.comfort.results.result_to_json`.
 """
 
 import argparse
+import dataclasses
 import json
 from pathlib import Path
 import sys
+from types import MappingProxyType
 
 import numpy as np
 
@@ -19,6 +23,7 @@ from ride_comfort_ros.cli.output import jsonable
 from ride_comfort_ros.comfort.errors import ComfortError
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions, evaluate_record
 from ride_comfort_ros.comfort.metrics import K_PRESETS
+from ride_comfort_ros.comfort.results import ComfortResult, InputAccount
 from ride_comfort_ros.comfort.sperling import VARIANTS
 from ride_comfort_ros.comfort.weighting import WEIGHTING_NAMES
 from ride_comfort_ros.io.csv_records import RecordFileError, read_acceleration_csv
@@ -61,28 +66,28 @@ def _number(value, unit: str = '') -> str:
     return f'{value:.4g}{unit}'
 
 
-def format_table(result: dict) -> str:
+def format_table(result: ComfortResult) -> str:
     """The readable form of an :func:`evaluate_record` result."""
-    iso = result['iso2631']
-    lines = [f"record: {result['duration_s']:.1f} s at {result['sample_rate_hz']:g} Hz", '',
+    iso = result.iso2631
+    lines = [f'record: {result.duration_s:.1f} s at {result.sample_rate_hz:g} Hz', '',
              'ISO 2631-1      weighting  a_w m/s²  MTVV m/s²  VDV m/s^1.75  crest  '
              'MTVV/a_w  VDV ratio']
     for axis in ('x', 'y', 'z'):
-        a = iso[axis]
-        lines.append(f"  {axis:<14}{a['weighting']:<11}{_number(a['aw']):<10}"
-                     f"{_number(a['mtvv']):<11}{_number(a['vdv']):<14}"
-                     f"{_number(a['crest_factor']):<7}{_number(a['mtvv_ratio']):<10}"
-                     f"{_number(a['vdv_ratio'])}")
-    lines += [f"  a_v ({iso['k_preset']}, k = {iso['k']}): {_number(iso['av'], ' m/s²')}"
-              f" -> {', '.join(iso['comfort']) or '-'}",
-              f"  MSDV z (Wf): {_number(iso['msdv_z'], ' m/s^1.5')}", '']
-    sp = result['sperling']
-    lines += [f"Sperling Wz ({sp['variant']}): vertical {_number(sp['vertical'])} "
-              f"({sp['ride_quality']['vertical'] or '-'}), lateral {_number(sp['lateral'])} "
-              f"({sp['ride_quality']['lateral'] or '-'})"]
-    en = result['en12299']
-    short = ' (record shorter than 5 min: whole record)' if en['short_record'] else ''
-    lines += [f"EN 12299 N_MV: {_number(en['n_mv'])} ({en['comfort'] or '-'}){short}"]
+        a = iso.axis(axis)
+        lines.append(f'  {axis:<14}{a.weighting:<11}{_number(a.aw):<10}'
+                     f'{_number(a.mtvv):<11}{_number(a.vdv):<14}'
+                     f'{_number(a.crest_factor):<7}{_number(a.mtvv_ratio):<10}'
+                     f'{_number(a.vdv_ratio)}')
+    lines += [f"  a_v ({iso.k_preset}, k = {list(iso.k)}): {_number(iso.av, ' m/s²')}"
+              f" -> {', '.join(iso.comfort) or '-'}",
+              f"  MSDV z (Wf): {_number(iso.msdv_z, ' m/s^1.5')}", '']
+    sp = result.sperling
+    lines += [f'Sperling Wz ({sp.variant}): vertical {_number(sp.vertical)} '
+              f"({sp.ride_quality.vertical or '-'}), lateral {_number(sp.lateral)} "
+              f"({sp.ride_quality.lateral or '-'})"]
+    en = result.en12299
+    short = ' (record shorter than 5 min: whole record)' if en.short_record else ''
+    lines += [f"EN 12299 N_MV: {_number(en.n_mv)} ({en.comfort or '-'}){short}"]
     return '\n'.join(lines)
 
 
@@ -137,10 +142,10 @@ def read_bag_samples(path: str, topic: str, *, progress=None):
     if conditioner.awaiting_rate:
         notes.append(f'the last {conditioner.awaiting_rate} samples, after a break, are too '
                      'few to estimate their rate (not evaluated)')
-    information = {'source': record.source, 'kind': 'bag', 'topic': topic,
-                   'frame_id': record.frame_id, 'samples_read': record.n_samples,
-                   'samples_evaluated': len(longest), 'stream': conditioner.counters.as_dict(),
-                   'problems': notes}
+    information = InputAccount(
+        source=record.source, kind='bag', topic=topic, frame_id=record.frame_id,
+        samples_read=record.n_samples, samples_evaluated=len(longest),
+        stream=MappingProxyType(conditioner.counters.as_dict()), problems=tuple(notes))
     return longest, rate, information
 
 
@@ -168,9 +173,8 @@ def run(args: argparse.Namespace) -> int:
             record = read_acceleration_csv(args.file, rate_hz=args.rate)
             accel, rate = record.accel, record.sample_rate_hz
             _refuse_implausible(args.file, accel)
-            information = {'source': record.source, 'kind': 'csv',
-                           'samples_read': len(accel), 'samples_evaluated': len(accel),
-                           'problems': []}
+            information = InputAccount(source=record.source, kind='csv',
+                                       samples_read=len(accel), samples_evaluated=len(accel))
         options = EvaluationOptions(weighting_x=args.weighting_x, weighting_y=args.weighting_y,
                                     weighting_z=args.weighting_z, k_preset=args.k_preset,
                                     sperling_variant=args.sperling_variant,
@@ -180,21 +184,23 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(error)) from None
     except ComfortError as error:
         raise UsageError(f'{args.file}: {error}') from None
-    information['clipped_samples'] = count_clipped(accel)
-    if information['clipped_samples']:
-        information['problems'].append(
-            f"{information['clipped_samples']} samples sit at their axis' largest magnitude "
-            'three or more times in a row: the sensor probably saturated, and the record '
-            'then under-reads its vibration')
-    if result['constant_axes']:
-        information['problems'].append(
-            f"constant (no vibration, a stuck or unconnected axis?): "
-            f"{', '.join(result['constant_axes'])}")
-    result['input'] = information
+    clipped = count_clipped(accel)
+    problems = list(information.problems)
+    if clipped:
+        problems.append(
+            f"{clipped} samples sit at their axis' largest magnitude three or more times in a "
+            'row: the sensor probably saturated, and the record then under-reads its '
+            'vibration')
+    if result.constant_axes:
+        problems.append('constant (no vibration, a stuck or unconnected axis?): '
+                        f"{', '.join(result.constant_axes)}")
+    information = dataclasses.replace(information, clipped_samples=clipped,
+                                      problems=tuple(problems))
+    result = dataclasses.replace(result, input=information)
     if args.json:
         print(json.dumps(jsonable(result)))
     else:
         print(format_table(result))
-        for note in information['problems']:
+        for note in information.problems:
             print(f'note: {note}')
     return 0

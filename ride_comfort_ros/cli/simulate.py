@@ -65,10 +65,10 @@ def frequency_domain_reference(model, result: dict) -> dict:
         return {}
     analysis = analyze(model, speed_mps=mps_from_kmh(result['speed_kmh']),
                        profile=result['profile'])
-    point = analysis['points'][result['default_point']]
+    point = analysis.points[result['default_point']]
     return {'point': result['default_point'],
-            'aw': {axis: point['iso2631'][axis]['aw'] for axis in 'xyz'},
-            'av': point['iso2631']['av'], 'sperling': dict(point['sperling'])}
+            'aw': {axis: point.iso2631.axis(axis).aw for axis in 'xyz'},
+            'av': point.iso2631.av, 'sperling': point.sperling}
 
 
 def _number(value, digits: int = 3) -> str:
@@ -86,22 +86,21 @@ def format_report(result: dict) -> str:
         f"{'Wz vert':>9}{'Wz lat':>8}{'N_MV':>7}   ISO 2631-1 comfort",
     ]
     for name, point in result['points'].items():
-        iso = point['iso2631']
-        comfort = iso.get('comfort')
-        label = ', '.join(comfort) if isinstance(comfort, list) else str(comfort)
+        iso = point.iso2631
+        label = ', '.join(iso.comfort)
         marker = ' *' if name == result['default_point'] else ''
         lines.append(
-            f"{name + marker:<24}{_number(iso['x']['aw']):>8}{_number(iso['y']['aw']):>8}"
-            f"{_number(iso['z']['aw']):>8}{_number(iso['av']):>8}"
-            f"{_number(point['sperling']['vertical'], 2):>9}"
-            f"{_number(point['sperling']['lateral'], 2):>8}"
-            f"{_number(point['en12299']['n_mv'], 2):>7}   {label}")
+            f"{name + marker:<24}{_number(iso.x.aw):>8}{_number(iso.y.aw):>8}"
+            f"{_number(iso.z.aw):>8}{_number(iso.av):>8}"
+            f"{_number(point.sperling.vertical, 2):>9}"
+            f"{_number(point.sperling.lateral, 2):>8}"
+            f"{_number(point.en12299.n_mv, 2):>7}   {label}")
     reference = result.get('frequency_domain')
     if reference:
         aw, wz = reference['aw'], reference['sperling']
         lines.append(f"{'  frequency domain':<24}{_number(aw['x']):>8}{_number(aw['y']):>8}"
                      f"{_number(aw['z']):>8}{_number(reference['av']):>8}"
-                     f"{_number(wz['vertical'], 2):>9}{_number(wz['lateral'], 2):>8}"
+                     f"{_number(wz.vertical, 2):>9}{_number(wz.lateral, 2):>8}"
                      f"{'':>7}   (H S_r H^H, same spectra)")
     lines += ['', 'a_w and a_v in m/s² (x, y: Wd; z: Wk; a_v seated comfort); * default point',
               f"lost roughness samples: {result['graph']['lost_roughness_samples']}"]

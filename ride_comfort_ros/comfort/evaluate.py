@@ -1,19 +1,18 @@
-"""Whole-record and whole-spectrum evaluation in the JSON layout of ``ride-comfort evaluate``.
+"""Whole-record and whole-spectrum evaluation, as a typed :class:`ComfortResult`.
 
 :func:`evaluate_record` takes accelerations (n, 3) in m/s² (x longitudinal, y lateral,
-z vertical, gravity may be included) and returns::
+z vertical, gravity may be included) and returns a
+:class:`~ride_comfort_ros.comfort.results.ComfortResult`: ``sample_rate_hz``, ``duration_s``,
+``constant_axes``, ``iso2631`` (``x``, ``y``, ``z`` each with ``weighting``, ``aw``, ``mtvv``,
+``vdv``, ``crest_factor`` and the ratio checks; ``av``, ``k_preset``, ``k``, ``comfort``,
+``msdv_z``), ``sperling`` (``vertical``, ``lateral``, ``variant``, ``ride_quality``,
+``ride_comfort``), ``en12299`` (``n_mv``, ``n_mv_periods``, ``short_record``, ``comfort``,
+``cc_max``) and ``bands`` (``nominal_hz``, per axis ``unweighted`` and ``weighted``).
+:func:`~ride_comfort_ros.comfort.results.result_to_json` makes it the JSON of
+``ride-comfort evaluate --json``.
 
-    {"sample_rate_hz", "duration_s",
-     "iso2631": {"x": {"weighting", "aw", "mtvv", "vdv", "crest_factor", "mtvv_ratio",
-                       "vdv_ratio", "mtvv_ratio_exceeded", "vdv_ratio_exceeded"},
-                 "y": {...}, "z": {...}, "av", "k_preset", "k", "comfort", "msdv_z"},
-     "sperling": {"vertical", "lateral", "variant", "ride_quality", "ride_comfort"},
-     "en12299": {"n_mv", "n_mv_periods", "short_record", "comfort", "cc_max"},
-     "bands": {"nominal_hz", "x": {"unweighted", "weighted"}, "y": ..., "z": ...}}
-
-All values are SI (m/s², m/s^1.75, m/s^1.5, s, Hz) and JSON-safe (float, str, bool, None,
-lists). :func:`evaluate_spectra` gives the same layout from one-sided PSDs, with the
-time-only quantities (mtvv, vdv, crest factor, N_MV) set to None.
+All values are SI (m/s², m/s^1.75, m/s^1.5, s, Hz). :func:`evaluate_spectra` gives the same
+result from one-sided PSDs, with the time-only quantities (mtvv, vdv, crest factor, N_MV) None.
 """
 
 from dataclasses import dataclass
@@ -29,6 +28,17 @@ from ride_comfort_ros.comfort.bands import (
 )
 from ride_comfort_ros.comfort.errors import OptionError, SignalShapeError
 from ride_comfort_ros.comfort.orientation import remove_gravity_tilt
+from ride_comfort_ros.comfort.results import (
+    AxisBands,
+    AxisResult,
+    AxisValues,
+    BandsResult,
+    ComfortResult,
+    DirectionLabels,
+    En12299Result,
+    Iso2631Result,
+    SperlingResult,
+)
 from ride_comfort_ros.comfort.weighting import (
     analog_response,
     validate_sample_rate,
@@ -109,34 +119,45 @@ def _weighted(data: np.ndarray, fs: float, weighting: str) -> np.ndarray:
     return weight_record(data, weighting, fs)
 
 
-def _iso_axis(aw: np.ndarray, fs: float, weighting: str, method: str) -> dict:
+def _iso_axis(aw: np.ndarray, fs: float, weighting: str, method: str) -> AxisResult:
     rms = metrics.weighted_rms(aw)
     peak_value = metrics.mtvv(aw, fs, method=method)
     dose = metrics.vdv(aw, fs)
-    result = {'weighting': weighting, 'aw': rms, 'mtvv': peak_value, 'vdv': dose,
-              'crest_factor': metrics.crest_factor(aw)}
-    result.update(metrics.exposure_ratios(rms, peak_value, dose, aw.size / fs))
-    return {key: (_float(v) if isinstance(v, float | np.floating) else v)
-            for key, v in result.items()}
+    ratios = metrics.exposure_ratios(rms, peak_value, dose, aw.size / fs)
+    return AxisResult(
+        weighting=weighting, aw=_float(rms), mtvv=_float(peak_value), vdv=_float(dose),
+        crest_factor=_float(metrics.crest_factor(aw)),
+        mtvv_ratio=_float(ratios['mtvv_ratio']), vdv_ratio=_float(ratios['vdv_ratio']),
+        mtvv_ratio_exceeded=ratios['mtvv_ratio_exceeded'],
+        vdv_ratio_exceeded=ratios['vdv_ratio_exceeded'])
 
 
-def _total_and_labels(aw_by_axis: list[float], preset_name: str) -> dict:
+def _iso_result(axes: list[AxisResult], preset_name: str, msdv_z: float | None
+                ) -> Iso2631Result:
     preset = metrics.k_preset(preset_name)
-    av = metrics.vibration_total_value(tuple(aw_by_axis), preset.k)
-    return {'av': _float(av), 'k_preset': preset_name, 'k': list(preset.k),
-            'comfort': scales.iso2631_comfort_labels(av)}
+    aw = tuple(axis.aw for axis in axes)
+    av = metrics.vibration_total_value(aw, preset.k)
+    return Iso2631Result(*axes, av=_float(av), k_preset=preset_name, k=tuple(preset.k),
+                         comfort=tuple(scales.iso2631_comfort_labels(av)),
+                         msdv_z=_float(msdv_z))
 
 
-def _sperling_block(vertical: float | None, lateral: float | None, variant: str) -> dict:
-    return {'vertical': _float(vertical), 'lateral': _float(lateral), 'variant': variant,
-            'ride_quality': {'vertical': scales.sperling_ride_quality(vertical),
-                             'lateral': scales.sperling_ride_quality(lateral)},
-            'ride_comfort': {'vertical': scales.sperling_ride_comfort(vertical),
-                             'lateral': scales.sperling_ride_comfort(lateral)}}
+def _sperling_result(vertical: float | None, lateral: float | None, variant: str
+                     ) -> SperlingResult:
+    return SperlingResult(
+        vertical=_float(vertical), lateral=_float(lateral), variant=variant,
+        ride_quality=DirectionLabels(scales.sperling_ride_quality(vertical),
+                                     scales.sperling_ride_quality(lateral)),
+        ride_comfort=DirectionLabels(scales.sperling_ride_comfort(vertical),
+                                     scales.sperling_ride_comfort(lateral)))
+
+
+def _tuple(values: np.ndarray) -> tuple[float, ...]:
+    return tuple(values.tolist())
 
 
 def evaluate_record(accel: ArrayLike, sample_rate_hz: float, *,
-                    options: EvaluationOptions | None = None) -> dict:
+                    options: EvaluationOptions | None = None) -> ComfortResult:
     """Evaluate a record of accelerations (n, 3) m/s² at ``sample_rate_hz``; see module doc."""
     options = options or EvaluationOptions()
     data, fs = _validate_record(accel, sample_rate_hz)
@@ -153,10 +174,9 @@ def evaluate_record(accel: ArrayLike, sample_rate_hz: float, *,
         return _weighted(data[:, index], fs, weighting)
 
     weighted = [weighted_axis(i, w) for i, w in enumerate(options.weightings)]
-    iso = {axis: _iso_axis(aw, fs, w, options.running_rms_method)
-           for axis, aw, w in zip(AXES, weighted, options.weightings, strict=True)}
-    iso.update(_total_and_labels([iso[a]['aw'] for a in AXES], options.k_preset))
-    iso['msdv_z'] = _float(metrics.msdv(weighted_axis(2, 'Wf'), fs))
+    iso = _iso_result([_iso_axis(aw, fs, w, options.running_rms_method)
+                       for aw, w in zip(weighted, options.weightings, strict=True)],
+                      options.k_preset, metrics.msdv(weighted_axis(2, 'Wf'), fs))
 
     variant = options.sperling_variant
     wz_vertical = sperling.wz_from_signal(data[:, 2], fs, 'vertical', variant=variant)
@@ -164,30 +184,29 @@ def evaluate_record(accel: ArrayLike, sample_rate_hz: float, *,
 
     en_axes = [weighted_axis(0, 'Wd'), weighted_axis(1, 'Wd'), weighted_axis(2, 'Wb_en12299')]
     mean = en12299.mean_comfort(*en_axes, fs)
-    cc_max = {}
-    for axis, aw in zip(AXES, en_axes, strict=True):
+    cc_max = []
+    for aw in en_axes:
         _, values = en12299.continuous_comfort(aw, fs)
-        cc_max[axis] = _float(values.max()) if values.size else None
+        cc_max.append(_float(values.max()) if values.size else None)
 
     bands = third_octave_bands()
-    band_block = {'nominal_hz': bands.nominal_hz.tolist()}
-    for i, axis in enumerate(AXES):
-        band_block[axis] = {
-            'unweighted': band_rms_from_signal(data[:, i], fs, bands=bands).tolist(),
-            'weighted': band_rms_from_signal(data[:, i], fs, weighting=options.weightings[i],
-                                             bands=bands).tolist()}
-    return {
-        'sample_rate_hz': fs,
-        'duration_s': data.shape[0] / fs,
-        'constant_axes': [axis for axis, flat in zip(AXES, constant, strict=True) if flat],
-        'iso2631': iso,
-        'sperling': _sperling_block(wz_vertical, wz_lateral, variant),
-        'en12299': {'n_mv': _float(mean.n_mv), 'n_mv_periods': mean.n_mv_periods,
-                    'short_record': mean.short_record,
-                    'comfort': scales.en12299_mean_comfort_label(mean.n_mv),
-                    'cc_max': cc_max},
-        'bands': band_block,
-    }
+    band_axes = [AxisBands(
+        unweighted=_tuple(band_rms_from_signal(data[:, i], fs, bands=bands)),
+        weighted=_tuple(band_rms_from_signal(data[:, i], fs, weighting=options.weightings[i],
+                                             bands=bands)))
+        for i in range(3)]
+    return ComfortResult(
+        sample_rate_hz=fs,
+        duration_s=data.shape[0] / fs,
+        constant_axes=tuple(axis for axis, flat in zip(AXES, constant, strict=True) if flat),
+        iso2631=iso,
+        sperling=_sperling_result(wz_vertical, wz_lateral, variant),
+        en12299=En12299Result(
+            n_mv=_float(mean.n_mv), n_mv_periods=tuple(mean.n_mv_periods),
+            short_record=mean.short_record,
+            comfort=scales.en12299_mean_comfort_label(mean.n_mv), cc_max=AxisValues(*cc_max)),
+        bands=BandsResult(_tuple(bands.nominal_hz), *band_axes),
+    )
 
 
 def _validate_spectra(f_hz: ArrayLike, psd_by_axis: dict) -> tuple[np.ndarray, dict]:
@@ -209,7 +228,7 @@ def _validate_spectra(f_hz: ArrayLike, psd_by_axis: dict) -> tuple[np.ndarray, d
 
 
 def evaluate_spectra(f_hz: ArrayLike, psd_by_axis: dict, *,
-                     options: EvaluationOptions | None = None) -> dict:
+                     options: EvaluationOptions | None = None) -> ComfortResult:
     """Spectral evaluation from one-sided PSDs ((m/s²)²/Hz) of x, y, z on ``f_hz`` (Hz).
 
     a_w = sqrt(∫ |W(f)|² G(f) df) (trapezoid); Sperling by ``options.sperling_variant`` (for
@@ -218,28 +237,26 @@ def evaluate_spectra(f_hz: ArrayLike, psd_by_axis: dict, *,
     """
     options = options or EvaluationOptions()
     f, psd = _validate_spectra(f_hz, psd_by_axis)
-    iso = {}
     bands = third_octave_bands()
-    band_block = {'nominal_hz': bands.nominal_hz.tolist()}
+    axes, band_axes = [], []
     for axis, weighting in zip(AXES, options.weightings, strict=True):
         weighted_psd = psd[axis] * np.abs(analog_response(weighting, f)) ** 2
-        iso[axis] = {'weighting': weighting,
-                     'aw': _float(np.sqrt(np.trapezoid(weighted_psd, f))),
-                     'mtvv': None, 'vdv': None, 'crest_factor': None, 'mtvv_ratio': None,
-                     'vdv_ratio': None, 'mtvv_ratio_exceeded': None, 'vdv_ratio_exceeded': None}
-        band_block[axis] = {'unweighted': band_rms_from_psd(f, psd[axis], bands=bands).tolist(),
-                            'weighted': band_rms_from_psd(f, weighted_psd, bands=bands).tolist()}
-    iso.update(_total_and_labels([iso[a]['aw'] for a in AXES], options.k_preset))
-    iso['msdv_z'] = None
-    return {
-        'sample_rate_hz': None,
-        'duration_s': None,
-        'iso2631': iso,
-        'sperling': _sperling_block(
-            sperling.wz_from_psd(f, psd['z'], 'vertical', variant=options.sperling_variant),
-            sperling.wz_from_psd(f, psd['y'], 'lateral', variant=options.sperling_variant),
-            options.sperling_variant),
-        'en12299': {'n_mv': None, 'n_mv_periods': [], 'short_record': None, 'comfort': None,
-                    'cc_max': {a: None for a in AXES}},
-        'bands': band_block,
-    }
+        axes.append(AxisResult(weighting=weighting,
+                               aw=_float(np.sqrt(np.trapezoid(weighted_psd, f)))))
+        band_axes.append(AxisBands(
+            unweighted=_tuple(band_rms_from_psd(f, psd[axis], bands=bands)),
+            weighted=_tuple(band_rms_from_psd(f, weighted_psd, bands=bands))))
+    variant = options.sperling_variant
+    return ComfortResult(
+        sample_rate_hz=None,
+        duration_s=None,
+        # A PSD that is zero everywhere is an axis without vibration, as a constant record is.
+        constant_axes=tuple(axis for axis in AXES if not np.any(psd[axis])),
+        iso2631=_iso_result(axes, options.k_preset, None),
+        sperling=_sperling_result(
+            sperling.wz_from_psd(f, psd['z'], 'vertical', variant=variant),
+            sperling.wz_from_psd(f, psd['y'], 'lateral', variant=variant), variant),
+        en12299=En12299Result(n_mv=None, n_mv_periods=(), short_record=None, comfort=None,
+                              cc_max=AxisValues(None, None, None)),
+        bands=BandsResult(_tuple(bands.nominal_hz), *band_axes),
+    )

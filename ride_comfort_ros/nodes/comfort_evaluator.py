@@ -7,6 +7,9 @@ hop ``std_msgs/Float64`` values under ``comfort/`` and a ``diagnostic_msgs/Diagn
 this node only wires topics, parameters and time.
 """
 
+from dataclasses import replace
+from types import MappingProxyType
+
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -18,6 +21,7 @@ from std_msgs.msg import Float64
 from ride_comfort_ros.comfort import scales
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions
 from ride_comfort_ros.comfort.metrics import K_PRESETS
+from ride_comfort_ros.comfort.results import ComfortResult
 from ride_comfort_ros.comfort.sperling import VARIANTS as SPERLING_VARIANTS
 from ride_comfort_ros.comfort.weighting import WEIGHTING_NAMES
 from ride_comfort_ros.comfort.windows import WindowResult
@@ -212,13 +216,14 @@ class ComfortEvaluator(Node):
                 self.comfort_publishers[name].publish(Float64(data=float(value)))
         self.diagnostics_publisher.publish(self.diagnostics(result))
 
-    def whole_record_result(self) -> dict:
-        """Offline evaluation of every sample received (needs ``keep_record``)."""
+    def whole_record_result(self) -> ComfortResult:
+        """Offline evaluation of every sample received (needs ``keep_record``): the longest
+        segment, at its own rate, with the node's own counters in ``stream``."""
         self.flush()
         result = self.pipeline.whole_record_result()
-        result['stream']['wrong_frame'] = self.wrong_frame
-        result['stream']['undecodable'] = self.undecodable
-        return result
+        stream = {**result.stream, 'wrong_frame': self.wrong_frame,
+                  'undecodable': self.undecodable}
+        return replace(result, stream=MappingProxyType(stream))
 
     def destroy_node(self) -> None:
         # The kept record's temporary file goes with the node, not at garbage collection.

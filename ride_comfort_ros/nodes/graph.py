@@ -178,7 +178,8 @@ class SimulatedRide:
         vehicle = self.dynamics.vehicle
         points = {name: evaluator.whole_record_result()
                   for name, evaluator in self.evaluators.items()}
-        result = dict(points[vehicle.default_point])
+        # The default point's result laid out flat (typed; JSON at the command's edge).
+        result = points[vehicle.default_point].fields()
         result.update({
             'vehicle': vehicle.name, 'speed_kmh': kmh_from_mps(s.speed_mps),
             'profile': self.roughness.profile.name, 'default_point': vehicle.default_point,

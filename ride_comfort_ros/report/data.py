@@ -28,6 +28,7 @@ from ride_comfort_ros.comfort.bands import band_rms_from_signal, third_octave_ba
 from ride_comfort_ros.comfort.errors import ComfortError
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions, evaluate_record
 from ride_comfort_ros.comfort.orientation import remove_gravity_tilt
+from ride_comfort_ros.comfort.results import ComfortResult
 from ride_comfort_ros.comfort.weighting import (
     analog_response,
     digital_response,
@@ -99,7 +100,7 @@ class RecordReport:
     source: str
     sample_rate_hz: float
     duration_s: float
-    evaluation: dict
+    evaluation: ComfortResult
     psd: AxisSpectra
     bands: BandSpectra
     running_rms: RunningRms
@@ -129,7 +130,7 @@ class VehicleReport:
     modes: list
     critical_speed_kmh: float | None
     fd_psd: AxisSpectra
-    fd_evaluation: dict
+    fd_evaluation: ComfortResult
     comparison: list = field(default_factory=list)
 
     @property
@@ -391,22 +392,23 @@ def _ratio(a, b):
     return None if a is None or b is None or b == 0 else float(a) / float(b)
 
 
-def comparison_rows(fd_evaluation: dict, td_evaluation: dict) -> list[dict]:
+def comparison_rows(fd_evaluation: ComfortResult, td_evaluation: ComfortResult
+                    ) -> list[dict]:
     """a_w per axis, a_v and Sperling Wz from both methods, with FD / TD ratios."""
     rows = []
-    fd_iso, td_iso = fd_evaluation['iso2631'], td_evaluation['iso2631']
+    fd_iso, td_iso = fd_evaluation.iso2631, td_evaluation.iso2631
     for axis in AXES:
-        weighting = fd_iso[axis]['weighting']
+        weighting = fd_iso.axis(axis).weighting
         rows.append({'quantity': f'a_w {axis} ({weighting})', 'unit': 'm/s²',
-                     'frequency_domain': fd_iso[axis]['aw'], 'time_domain': td_iso[axis]['aw']})
-    rows.append({'quantity': 'a_v', 'unit': 'm/s²', 'frequency_domain': fd_iso['av'],
-                 'time_domain': td_iso['av']})
-    variants = (f"FD {fd_evaluation['sperling']['variant']}, "
-                f"TD {td_evaluation['sperling']['variant']}")
+                     'frequency_domain': fd_iso.axis(axis).aw,
+                     'time_domain': td_iso.axis(axis).aw})
+    rows.append({'quantity': 'a_v', 'unit': 'm/s²', 'frequency_domain': fd_iso.av,
+                 'time_domain': td_iso.av})
+    variants = f'FD {fd_evaluation.sperling.variant}, TD {td_evaluation.sperling.variant}'
     for direction in ('vertical', 'lateral'):
         rows.append({'quantity': f'Sperling Wz {direction} ({variants})', 'unit': '-',
-                     'frequency_domain': fd_evaluation['sperling'][direction],
-                     'time_domain': td_evaluation['sperling'][direction]})
+                     'frequency_domain': getattr(fd_evaluation.sperling, direction),
+                     'time_domain': getattr(td_evaluation.sperling, direction)})
     for row in rows:
         row['ratio'] = _ratio(row['frequency_domain'], row['time_domain'])
     return rows

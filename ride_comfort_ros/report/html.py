@@ -9,6 +9,7 @@ import datetime
 import html
 
 from ride_comfort_ros import __version__
+from ride_comfort_ros.comfort.results import ComfortResult
 
 AXES = ('x', 'y', 'z')
 
@@ -48,35 +49,34 @@ def _table(header: list[str], rows: list[list[str]], *, text_columns=(0,)) -> st
     return f'<table><thead><tr>{cells(header, "th")}</tr></thead><tbody>{body}</tbody></table>'
 
 
-def evaluation_table(evaluation: dict) -> str:
+def evaluation_table(evaluation: ComfortResult) -> str:
     """ISO 2631-1 per axis, a_v with its comfort labels, Sperling and EN 12299 as HTML."""
-    iso = evaluation['iso2631']
-    rows = [[_text(axis), _text(iso[axis]['weighting']), _number(iso[axis]['aw']),
-             _number(iso[axis]['mtvv']), _number(iso[axis]['vdv']),
-             _number(iso[axis]['crest_factor']), _number(iso[axis].get('mtvv_ratio')),
-             _number(iso[axis].get('vdv_ratio'))] for axis in AXES]
+    iso = evaluation.iso2631
+    rows = [[_text(axis), _text(a.weighting), _number(a.aw), _number(a.mtvv), _number(a.vdv),
+             _number(a.crest_factor), _number(a.mtvv_ratio), _number(a.vdv_ratio)]
+            for axis, a in ((axis, iso.axis(axis)) for axis in AXES)]
     axes_table = _table(['axis', 'weighting', 'a_w (m/s²)', 'MTVV (m/s²)', 'VDV (m/s^1.75)',
                          'crest factor', 'MTVV / a_w', 'VDV / (a_w T^¼)'], rows,
                         text_columns=(0, 1))
-    sperling = evaluation['sperling']
-    en = evaluation['en12299']
-    comfort = ', '.join(iso.get('comfort') or []) or '–'
+    sperling = evaluation.sperling
+    en = evaluation.en12299
+    comfort = ', '.join(iso.comfort) or '–'
     summary = [
-        ['a_v, vibration total value', f"{_number(iso['av'])} m/s²",
-         _text(f"k preset {iso.get('k_preset', '–')}, k = {iso.get('k', '–')}")],
+        ['a_v, vibration total value', f"{_number(iso.av)} m/s²",
+         _text(f"k preset {iso.k_preset}, k = {list(iso.k)}")],
         ['ISO 2631-1 Annex C comfort', _text(comfort), 'likely reaction (public transport)'],
-        ['MSDV z (Wf)', f"{_number(iso.get('msdv_z'))} m/s^1.5", 'motion sickness dose'],
+        ['MSDV z (Wf)', f"{_number(iso.msdv_z)} m/s^1.5", 'motion sickness dose'],
     ]
     for direction in ('vertical', 'lateral'):
-        quality = sperling['ride_quality'][direction] or '–'
-        ride = sperling['ride_comfort'][direction] or '–'
-        summary.append([f'Sperling Wz {direction}', _number(sperling[direction], 3),
+        quality = getattr(sperling.ride_quality, direction) or '–'
+        ride = getattr(sperling.ride_comfort, direction) or '–'
+        summary.append([f'Sperling Wz {direction}', _number(getattr(sperling, direction), 3),
                         _text(f'ride quality: {quality}; ride comfort: {ride} '
-                              f"({sperling['variant']})")])
+                              f"({sperling.variant})")])
     short = ' (record shorter than 5 min: whole record as one period)' \
-        if en.get('short_record') else ''
-    summary.append(['EN 12299 N_MV', _number(en['n_mv'], 3),
-                    _text(f"{en.get('comfort') or '–'}{short}")])
+        if en.short_record else ''
+    summary.append(['EN 12299 N_MV', _number(en.n_mv, 3),
+                    _text(f"{en.comfort or '–'}{short}")])
     summary_table = _table(['quantity', 'value', 'remark'],
                            [[_text(r[0]), r[1], r[2]] for r in summary],
                            text_columns=(0, 1, 2))

@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+from ride_comfort_ros.comfort.results import ComfortResult
 from ride_comfort_ros.report import plots
 from ride_comfort_ros.report.data import RecordReport, VehicleReport
 from ride_comfort_ros.report.errors import OutputDirectoryError
@@ -43,8 +44,8 @@ def prepare_output_directory(path, *, force: bool = False) -> Path:
     return directory
 
 
-def _overall_aw(evaluation: dict) -> dict:
-    return {axis: evaluation['iso2631'][axis]['aw'] for axis in ('x', 'y', 'z')}
+def _overall_aw(evaluation: ComfortResult) -> dict:
+    return {axis: evaluation.iso2631.axis(axis).aw for axis in ('x', 'y', 'z')}
 
 
 def _record_figures(record: RecordReport, directory: Path) -> list[tuple[str, str]]:
@@ -52,7 +53,7 @@ def _record_figures(record: RecordReport, directory: Path) -> list[tuple[str, st
     plots.plot_psd(record.psd, directory / PSD_PNG,
                    title=f'Acceleration PSD per axis: {record.title}')
     plots.plot_third_octave(record.bands, directory / BANDS_PNG, overall_aw=overall,
-                            overall_av=record.evaluation['iso2631']['av'])
+                            overall_av=record.evaluation.iso2631.av)
     plots.plot_time_history(record.running_rms, record.sperling, directory / TIME_PNG,
                             overall_aw=overall)
     return [

@@ -12,6 +12,7 @@ from ride_comfort_ros.analysis import (
     output_names,
     response_psd,
 )
+from ride_comfort_ros.comfort.results import result_to_json
 from ride_comfort_ros.comfort.weighting import analog_response
 from ride_comfort_ros.roughness.spectra import load_profile
 from ride_comfort_ros.vehicles import load_vehicle
@@ -108,31 +109,37 @@ def test_analyze_of_a_quarter_car_equals_the_weighted_integral_by_hand(quarter_c
     body_psd = np.abs(quarter_car_body_acceleration(f)) ** 2 * road_psd
     weighted = np.abs(analog_response('Wk', f)) ** 2 * body_psd
     expected_aw = np.sqrt(np.trapezoid(weighted, f))
-    assert result['iso2631']['z']['aw'] == pytest.approx(expected_aw, rel=1e-9)
-    assert result['rms_acceleration']['z'] == pytest.approx(
+    body = result.default
+    assert body.iso2631.z.aw == pytest.approx(expected_aw, rel=1e-9)
+    assert body.rms_acceleration.z == pytest.approx(
         np.sqrt(np.trapezoid(body_psd, f)), rel=1e-9)
-    assert result['iso2631']['x']['aw'] == 0.0 and result['iso2631']['y']['aw'] == 0.0
+    assert body.iso2631.x.aw == 0.0 and body.iso2631.y.aw == 0.0
+    # x and y have no input at all: their PSDs are zero, and they are listed as constant
+    assert body.constant_axes == ('x', 'y')
 
 
 def test_analyze_reports_every_point_and_the_default_one_at_top_level():
     model = load_vehicle('four_wheeler')
     result = analyze(model, speed_mps=50 / 3.6, profile=load_profile(model.default_profile))
-    assert set(result['points']) == {p.name for p in model.points}
-    default = result['points'][model.default_point]
-    assert result['iso2631'] == default['iso2631']
-    assert result['sperling'] == default['sperling']
-    assert result['speed_kmh'] == pytest.approx(50.0)
-    assert result['vehicle'] == 'four_wheeler'
-    assert result['profile'] == model.default_profile
-    assert result['frequency_hz']['count'] == 2048
+    assert set(result.points) == {p.name for p in model.points}
+    assert result.default is result.points[model.default_point]
+    assert result.speed_kmh == pytest.approx(50.0)
+    assert result.vehicle == 'four_wheeler'
+    assert result.profile == model.default_profile
+    assert result.frequency_hz.count == 2048
+    # JSON: the default point's result at top level, every point under points
+    layout = result_to_json(result)
+    assert layout['iso2631'] == result_to_json(result.default.iso2631)
+    assert layout['points'][model.default_point]['sperling'] == layout['sperling']
+    assert layout['frequency_hz'] == {'min': 0.1, 'max': 100.0, 'count': 2048}
 
 
 def test_rear_seat_of_the_car_shakes_more_than_the_driver_seat_vertically():
     # pitch adds to bounce behind the c.g. and the rear suspension is stiffer (1.5 vs 1.3 Hz)
     model = load_vehicle('four_wheeler')
     result = analyze(model, speed_mps=50 / 3.6, profile=load_profile(model.default_profile))
-    points = result['points']
-    assert points['rear_seat']['iso2631']['z']['aw'] > points['driver_seat']['iso2631']['z']['aw']
+    points = result.points
+    assert points['rear_seat'].iso2631.z.aw > points['driver_seat'].iso2631.z.aw
 
 
 def test_analyze_refuses_speed_zero(quarter_car):

@@ -1,5 +1,7 @@
 """Whole-record and spectral evaluation: layout, options, errors, a real ride."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,10 @@ from ride_comfort_ros.comfort.weighting import analog_response
 FS = 500.0
 
 
+def field_names(result) -> set[str]:
+    return {field.name for field in dataclasses.fields(result)}
+
+
 def _sines(duration_s: float = 30.0) -> np.ndarray:
     t = np.arange(int(duration_s * FS)) / FS
     return np.column_stack([0.2 * np.sin(2 * np.pi * 1.0 * t), 0.3 * np.sin(2 * np.pi * 2.0 * t),
@@ -18,28 +24,29 @@ def _sines(duration_s: float = 30.0) -> np.ndarray:
 
 def test_record_result_has_the_agreed_layout_and_si_values():
     result = evaluate.evaluate_record(_sines(), FS)
-    assert result['sample_rate_hz'] == FS and result['duration_s'] == pytest.approx(30.0)
+    assert result.sample_rate_hz == FS and result.duration_s == pytest.approx(30.0)
     for axis in 'xyz':
-        assert set(result['iso2631'][axis]) >= {'weighting', 'aw', 'mtvv', 'vdv', 'crest_factor'}
-    assert {'av', 'comfort'} <= set(result['iso2631'])
-    assert {'vertical', 'lateral'} <= set(result['sperling'])
-    assert 'n_mv' in result['en12299']
+        assert field_names(result.iso2631.axis(axis)) >= {'weighting', 'aw', 'mtvv', 'vdv',
+                                                          'crest_factor'}
+    assert {'av', 'comfort'} <= field_names(result.iso2631)
+    assert {'vertical', 'lateral'} <= field_names(result.sperling)
+    assert 'n_mv' in field_names(result.en12299)
     # z: 0.5 m/s² at 5 Hz through Wk, gravity rejected; 1 %: the sine's own start transient
     # (the design is within 0.2 % at 500 Hz)
     expected = 0.5 * abs(analog_response('Wk', 5.0)) / np.sqrt(2)
-    assert result['iso2631']['z']['aw'] == pytest.approx(expected, rel=0.01)
-    assert result['iso2631']['z']['weighting'] == 'Wk'
-    assert result['iso2631']['x']['weighting'] == 'Wd'
+    assert result.iso2631.z.aw == pytest.approx(expected, rel=0.01)
+    assert result.iso2631.z.weighting == 'Wk'
+    assert result.iso2631.x.weighting == 'Wd'
 
 
 def test_options_choose_weightings_and_k_factors():
     options = evaluate.EvaluationOptions(weighting_z='Wb', k_preset='seated_health')
     result = evaluate.evaluate_record(_sines(), FS, options=options)
-    iso = result['iso2631']
-    assert iso['z']['weighting'] == 'Wb' and iso['k'] == [1.4, 1.4, 1.0]
-    expected = np.sqrt((1.4 * iso['x']['aw']) ** 2 + (1.4 * iso['y']['aw']) ** 2
-                       + iso['z']['aw'] ** 2)
-    assert iso['av'] == pytest.approx(expected)
+    iso = result.iso2631
+    assert iso.z.weighting == 'Wb' and iso.k == (1.4, 1.4, 1.0)
+    expected = np.sqrt((1.4 * iso.x.aw) ** 2 + (1.4 * iso.y.aw) ** 2
+                       + iso.z.aw ** 2)
+    assert iso.av == pytest.approx(expected)
 
 
 def test_spectra_give_the_same_aw_as_the_record():
@@ -53,16 +60,16 @@ def test_spectra_give_the_same_aw_as_the_record():
     psd = np.full(f.size, sigma**2 / (FS / 2))
     from_psd = evaluate.evaluate_spectra(f, {'x': psd, 'y': psd, 'z': psd})
     for axis in 'xyz':
-        assert from_psd['iso2631'][axis]['aw'] == pytest.approx(
-            from_record['iso2631'][axis]['aw'], rel=0.05)
-        assert from_psd['iso2631'][axis]['mtvv'] is None
-    assert from_psd['en12299']['n_mv'] is None
+        assert from_psd.iso2631.axis(axis).aw == pytest.approx(
+            from_record.iso2631.axis(axis).aw, rel=0.05)
+        assert from_psd.iso2631.axis(axis).mtvv is None
+    assert from_psd.en12299.n_mv is None
     # Sperling by the same (default, 5-s window) variant: the PSD gives the window method's
     # expected value. 40 windows: Wz^10 scatters ~4 %, so Wz by ~0.4 %, about 0.01.
-    assert from_psd['sperling']['variant'] == from_record['sperling']['variant'] == 'continuous'
+    assert from_psd.sperling.variant == from_record.sperling.variant == 'continuous'
     for direction in ('vertical', 'lateral'):
-        assert from_psd['sperling'][direction] == pytest.approx(
-            from_record['sperling'][direction], abs=0.05)
+        assert getattr(from_psd.sperling, direction) == pytest.approx(
+            getattr(from_record.sperling, direction), abs=0.05)
 
 
 def test_bad_records_and_options_are_refused():
@@ -86,13 +93,13 @@ def test_a_real_tram_ride_gives_finite_plausible_numbers(shared_dir):
     path = shared_dir / 'data' / 'rides' / 'tram_bratislava_skoda30t_l3.csv'
     data = np.loadtxt(path, delimiter=',', skiprows=1, max_rows=30_000)  # first 60 s, 500 Hz
     result = evaluate.evaluate_record(data[:, 1:], 500.0)
-    iso = result['iso2631']
+    iso = result.iso2631
     # A tram floor: weighted r.m.s. of a few tenths of m/s², nowhere near 9.81 (gravity gone)
     for axis in 'xyz':
-        assert 0.005 < iso[axis]['aw'] < 2.0
-        assert np.isfinite(iso[axis]['vdv']) and iso[axis]['crest_factor'] > 1.0
-    assert 0.5 < result['sperling']['vertical'] < 5.0
-    assert 0.1 < result['en12299']['n_mv'] < 10.0 and result['en12299']['short_record']
+        assert 0.005 < iso.axis(axis).aw < 2.0
+        assert np.isfinite(iso.axis(axis).vdv) and iso.axis(axis).crest_factor > 1.0
+    assert 0.5 < result.sperling.vertical < 5.0
+    assert 0.1 < result.en12299.n_mv < 10.0 and result.en12299.short_record
 
 
 def test_tilt_removal_option_rotates_gravity_off_the_horizontal_axes():
@@ -107,9 +114,9 @@ def test_tilt_removal_option_rotates_gravity_off_the_horizontal_axes():
     plain = evaluate.evaluate_record(tilted, FS)
     corrected = evaluate.evaluate_record(
         tilted, FS, options=evaluate.EvaluationOptions(remove_gravity_tilt=True))
-    level = evaluate.evaluate_record(record, FS)['iso2631']['z']['aw']
-    assert corrected['iso2631']['z']['aw'] == pytest.approx(level, rel=0.01)
-    assert plain['iso2631']['z']['aw'] == pytest.approx(level * np.cos(tilt), rel=0.01)
+    level = evaluate.evaluate_record(record, FS).iso2631.z.aw
+    assert corrected.iso2631.z.aw == pytest.approx(level, rel=0.01)
+    assert plain.iso2631.z.aw == pytest.approx(level * np.cos(tilt), rel=0.01)
 
 
 def test_a_constant_axis_has_exactly_no_vibration_and_is_named():
@@ -117,9 +124,9 @@ def test_a_constant_axis_has_exactly_no_vibration_and_is_named():
     record[:, 0] = 0.0      # x not connected
     record[:, 2] = 9.81     # z stuck at gravity
     result = evaluate.evaluate_record(record, FS)
-    assert result['constant_axes'] == ['x', 'z']
+    assert result.constant_axes == ('x', 'z')
     for axis in ('x', 'z'):
-        assert result['iso2631'][axis]['aw'] == 0.0
-        assert result['iso2631'][axis]['crest_factor'] is None
-    assert result['iso2631']['y']['aw'] > 0.0
-    assert result['sperling']['vertical'] == 0.0
+        assert result.iso2631.axis(axis).aw == 0.0
+        assert result.iso2631.axis(axis).crest_factor is None
+    assert result.iso2631.y.aw > 0.0
+    assert result.sperling.vertical == 0.0

@@ -46,14 +46,14 @@ def test_replaying_the_example_bag_through_the_evaluator_matches_the_offline_res
     record = read_imu_bag(EXAMPLE_BAG, topic='/imu')
     offline = evaluate_record(record.accel, record.sample_rate_hz,
                               options=EvaluationOptions(remove_gravity_tilt=True))
-    assert live['stream']['used'] == record.n_samples == 4000
-    assert live['stream']['dropped'] == 0
+    assert live.stream['used'] == record.n_samples == 4000
+    assert live.stream['dropped'] == 0
     for axis in 'xyz':
-        assert live['iso2631'][axis]['aw'] == pytest.approx(
-            offline['iso2631'][axis]['aw'], rel=0.01), axis
+        assert live.iso2631.axis(axis).aw == pytest.approx(
+            offline.iso2631.axis(axis).aw, rel=0.01), axis
     for direction in ('vertical', 'lateral'):
-        assert live['sperling'][direction] == pytest.approx(
-            offline['sperling'][direction], rel=0.01)
+        assert getattr(live.sperling, direction) == pytest.approx(
+            getattr(offline.sperling, direction), rel=0.01)
 
 
 def test_replay_refuses_to_start_without_a_bag(ros_context):
@@ -98,4 +98,4 @@ def test_the_bag_replay_process_feeds_an_evaluator_with_every_recorded_sample(
     record = read_imu_bag(EXAMPLE_BAG, topic='/imu')
     offline = evaluate_record(record.accel, record.sample_rate_hz,
                               options=EvaluationOptions(remove_gravity_tilt=True))
-    assert live['iso2631']['z']['aw'] == pytest.approx(offline['iso2631']['z']['aw'], rel=0.01)
+    assert live.iso2631.z.aw == pytest.approx(offline.iso2631.z.aw, rel=0.01)

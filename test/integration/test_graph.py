@@ -25,13 +25,13 @@ def test_each_seed_vehicle_rides_through_the_graph_with_plausible_values(vehicle
     assert result['graph']['lost_roughness_samples'] == 0
     assert set(result['points']) == {point.name for point in ride.dynamics.vehicle.points}
     for name, point in result['points'].items():
-        stream = point['stream']
+        stream = point.stream
         assert stream['dropped'] == 0 and stream['breaks'] == 0, name
         assert stream['used'] == round(30.0 * settings.sample_rate_hz), name
         for axis in 'xyz':
-            assert point['iso2631'][axis]['aw'] is not None
-        aw_z = point['iso2631']['z']['aw']
+            assert point.iso2631.axis(axis).aw is not None
+        aw_z = point.iso2631.z.aw
         assert AW_RANGE[0] < aw_z < AW_RANGE[1], (name, aw_z)
         for direction in ('vertical', 'lateral'):
-            wz = point['sperling'][direction]
+            wz = getattr(point.sperling, direction)
             assert math.isfinite(wz) and SPERLING_RANGE[0] < wz < SPERLING_RANGE[1], (name, wz)

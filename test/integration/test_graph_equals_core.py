@@ -34,8 +34,8 @@ def test_graph_result_equals_the_core_chain_to_round_off(vehicle):
     for index, point in enumerate(model.points):
         core = evaluate_record(outputs[:, index, :3], settings.sample_rate_hz, options=options)
         for axis in 'xyz':
-            assert graph['points'][point.name]['iso2631'][axis]['aw'] == pytest.approx(
-                core['iso2631'][axis]['aw'], rel=1e-9), (point.name, axis)
+            assert graph['points'][point.name].iso2631.axis(axis).aw == pytest.approx(
+                core.iso2631.axis(axis).aw, rel=1e-9), (point.name, axis)
         for direction in ('vertical', 'lateral'):
-            assert graph['points'][point.name]['sperling'][direction] == pytest.approx(
-                core['sperling'][direction], rel=1e-9)
+            assert getattr(graph['points'][point.name].sperling, direction) == pytest.approx(
+                getattr(core.sperling, direction), rel=1e-9)

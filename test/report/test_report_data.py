@@ -74,7 +74,7 @@ def test_weighted_bands_combine_to_the_time_domain_aw():
     for axis in 'xyz':
         root_sum_square = np.sqrt(np.sum(bands.weighted[axis] ** 2))
         # 0.3 % filter error plus start-up transient of the filter: 1 %
-        assert root_sum_square == pytest.approx(evaluation['iso2631'][axis]['aw'], rel=0.01)
+        assert root_sum_square == pytest.approx(evaluation.iso2631.axis(axis).aw, rel=0.01)
 
 
 def test_unweighted_running_rms_of_a_sine_is_amplitude_over_root_two():

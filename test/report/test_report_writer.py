@@ -44,11 +44,11 @@ def test_text_from_the_input_is_escaped(hostile_report):
 
 def test_the_evaluation_table_shows_the_record_values(hostile_report):
     page = render_page(hostile_report, [])
-    iso = hostile_report.evaluation['iso2631']
+    iso = hostile_report.evaluation.iso2631
     for axis in 'xyz':
-        assert f"<td>{iso[axis]['aw']:.4g}</td>" in page
-    assert f"{iso['av']:.4g} m/s²" in page
-    for label in iso['comfort']:
+        assert f"<td>{iso.axis(axis).aw:.4g}</td>" in page
+    assert f"{iso.av:.4g} m/s²" in page
+    for label in iso.comfort:
         assert label in page
 
 

@@ -1,0 +1,222 @@
+"""The typed result of a comfort evaluation, and the one function that makes it JSON.
+
+:func:`~ride_comfort_ros.comfort.evaluate.evaluate_record` (a whole record),
+:func:`~ride_comfort_ros.comfort.evaluate.evaluate_spectra` (one-sided PSDs, the
+frequency-domain analysis), the streaming pipeline's whole-ride result and the bag path all
+return a :class:`ComfortResult`: frozen dataclasses, read by attribute
+(``result.iso2631.z.aw``, ``result.sperling.vertical``, ``result.en12299.n_mv``). Quantities a
+method cannot give (MTVV from a spectrum, N_MV of a record shorter than 5 s) are None.
+
+:func:`result_to_json` is the only way from a result to JSON: the commands, the report and
+``simulate --json`` call it at their edge. Its keys are those ``ride-comfort evaluate --json``
+has always printed (README, "Comfort evaluation"): every field under its own name, tuples as
+lists, NaN and Inf as null; the accounting sections a result may lack (``stream``,
+``segments``, ``input``, ``rms_acceleration``) are left out rather than printed as null.
+
+All values are SI: m/s², m/s^1.75 (VDV), m/s^1.5 (MSDV), s, Hz.
+"""
+
+from collections.abc import Mapping
+import dataclasses
+import math
+from typing import ClassVar
+
+import numpy as np
+
+AXES = ('x', 'y', 'z')
+
+
+@dataclasses.dataclass(frozen=True)
+class AxisResult:
+    """ISO 2631-1 quantities of one axis, from its weighted signal (or its PSD)."""
+
+    weighting: str
+    aw: float | None
+    mtvv: float | None = None
+    vdv: float | None = None
+    crest_factor: float | None = None
+    mtvv_ratio: float | None = None
+    vdv_ratio: float | None = None
+    mtvv_ratio_exceeded: bool | None = None
+    vdv_ratio_exceeded: bool | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class Iso2631Result:
+    """ISO 2631-1: the three axes, a_v with its k factors and comfort labels, MSDV of z."""
+
+    x: AxisResult
+    y: AxisResult
+    z: AxisResult
+    av: float | None
+    k_preset: str
+    k: tuple[float, float, float]
+    comfort: tuple[str, ...]
+    msdv_z: float | None
+
+    def axis(self, name: str) -> AxisResult:
+        """The :class:`AxisResult` of axis ``name`` ('x', 'y' or 'z')."""
+        if name not in AXES:
+            raise KeyError(f'axis must be one of x, y, z, got {name!r}')
+        return getattr(self, name)
+
+
+@dataclasses.dataclass(frozen=True)
+class DirectionLabels:
+    """A verbal scale's word for the vertical and the lateral direction (None: no value)."""
+
+    vertical: str | None
+    lateral: str | None
+
+
+@dataclasses.dataclass(frozen=True)
+class SperlingResult:
+    """Sperling's ride index Wz, vertical and lateral, with its two verbal scales.
+
+    No DAS index is computed by this package, so there is no field for one.
+    """
+
+    vertical: float | None
+    lateral: float | None
+    variant: str
+    ride_quality: DirectionLabels
+    ride_comfort: DirectionLabels
+
+
+@dataclasses.dataclass(frozen=True)
+class AxisValues:
+    """One value per axis."""
+
+    x: float | None
+    y: float | None
+    z: float | None
+
+
+@dataclasses.dataclass(frozen=True)
+class En12299Result:
+    """EN 12299 mean comfort N_MV (largest over 5-minute periods) and the largest C_c."""
+
+    n_mv: float | None
+    n_mv_periods: tuple[float, ...]
+    short_record: bool | None
+    comfort: str | None
+    cc_max: AxisValues
+
+
+@dataclasses.dataclass(frozen=True)
+class AxisBands:
+    """One-third-octave band r.m.s. of one axis, m/s²."""
+
+    unweighted: tuple[float, ...]
+    weighted: tuple[float, ...]
+
+
+@dataclasses.dataclass(frozen=True)
+class BandsResult:
+    """One-third-octave bands: nominal centre frequencies (Hz) and each axis' r.m.s."""
+
+    nominal_hz: tuple[float, ...]
+    x: AxisBands
+    y: AxisBands
+    z: AxisBands
+
+
+@dataclasses.dataclass(frozen=True)
+class SegmentsAccount:
+    """How a whole-ride result combines the segments of a stream (a long gap, a change of rate
+    or a refused block starts a segment): ``combined`` says how ('longest': the longest one in
+    time is evaluated, at its own rate), ``evaluated`` which one (None: none)."""
+
+    combined: str
+    evaluated: int | None
+    count: int
+    rates_hz: tuple[float | None, ...]
+    durations_s: tuple[float | None, ...]
+
+
+@dataclasses.dataclass(frozen=True)
+class InputAccount:
+    """Where the samples came from and what happened to them on the way (``evaluate``'s
+    ``input``). Fields that do not apply to a kind of input (a CSV has no topic) are None and
+    left out of the JSON."""
+
+    OMITTED_WHEN_NONE: ClassVar[tuple[str, ...]] = ('topic', 'frame_id', 'stream',
+                                                    'clipped_samples')
+
+    source: str
+    kind: str
+    samples_read: int
+    samples_evaluated: int
+    problems: tuple[str, ...] = ()
+    topic: str | None = None
+    frame_id: str | None = None
+    stream: Mapping[str, int] | None = None
+    clipped_samples: int | None = None
+
+    def json_order(self) -> tuple[str, ...]:
+        """Key order of the JSON (as ``evaluate --json`` has printed it)."""
+        return ('source', 'kind', 'topic', 'frame_id', 'samples_read', 'samples_evaluated',
+                'stream', 'problems', 'clipped_samples')
+
+
+@dataclasses.dataclass(frozen=True)
+class ComfortResult:
+    """Everything a comfort evaluation gives (module docstring).
+
+    ``stream`` (the stream conditioner's counters), ``segments`` and ``input`` are the input
+    accounting of the paths that have it; ``rms_acceleration`` (unweighted r.m.s. per axis,
+    m/s²) is given by the frequency-domain analysis.
+    """
+
+    OMITTED_WHEN_NONE: ClassVar[tuple[str, ...]] = ('stream', 'segments', 'input',
+                                                    'rms_acceleration')
+
+    sample_rate_hz: float | None
+    duration_s: float | None
+    constant_axes: tuple[str, ...]
+    iso2631: Iso2631Result
+    sperling: SperlingResult
+    en12299: En12299Result
+    bands: BandsResult
+    stream: Mapping[str, int] | None = None
+    segments: SegmentsAccount | None = None
+    input: InputAccount | None = None
+    rms_acceleration: AxisValues | None = None
+
+    def fields(self) -> dict:
+        """The fields by name, as they are (not converted): to lay a result out flat beside
+        other keys, as the simulated ride and the frequency analysis do."""
+        return {field.name: getattr(self, field.name) for field in dataclasses.fields(self)
+                if not (field.name in self.OMITTED_WHEN_NONE
+                        and getattr(self, field.name) is None)}
+
+
+def _dataclass_to_json(value) -> dict:
+    omitted = getattr(value, 'OMITTED_WHEN_NONE', ())
+    order = (value.json_order() if hasattr(value, 'json_order')
+             else [field.name for field in dataclasses.fields(value)])
+    return {name: result_to_json(getattr(value, name)) for name in order
+            if not (name in omitted and getattr(value, name) is None)}
+
+
+def result_to_json(value):
+    """``value`` as what ``json.dumps`` takes: results (and dicts, lists and tuples holding
+    them) become dicts and lists, numpy scalars and arrays plain numbers and lists, NaN and
+    Inf None (JSON null)."""
+    if hasattr(value, 'json_layout'):  # a result that lays itself out (flat, say)
+        return result_to_json(value.json_layout())
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return _dataclass_to_json(value)
+    if isinstance(value, Mapping):
+        return {str(key): result_to_json(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [result_to_json(item) for item in value]
+    if isinstance(value, np.ndarray):
+        return result_to_json(value.tolist())
+    if isinstance(value, np.bool_ | bool):
+        return bool(value)
+    if isinstance(value, np.integer | int):
+        return int(value)
+    if isinstance(value, np.floating | float):
+        return float(value) if math.isfinite(value) else None
+    return value
