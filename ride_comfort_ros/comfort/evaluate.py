@@ -119,10 +119,24 @@ def _weighted(data: np.ndarray, fs: float, weighting: str) -> np.ndarray:
     return weight_record(data, weighting, fs)
 
 
-def _iso_axis(aw: np.ndarray, fs: float, weighting: str, method: str) -> AxisResult:
-    rms = metrics.weighted_rms(aw)
-    peak_value = metrics.mtvv(aw, fs, method=method)
-    dose = metrics.vdv(aw, fs)
+def _record_as_one_window(data: np.ndarray, weighted: list[np.ndarray], fs: float,
+                          options: EvaluationOptions):
+    """a_w, a_v, MTVV and VDV of every axis: the streaming windows' reduction, over the
+    record as one window, fed the record's (delay-aligned) weighted axes."""
+    # windows.py builds on this module's EvaluationOptions, hence the import here.
+    from ride_comfort_ros.comfort.windows import SlidingWindowEvaluator
+
+    n = data.shape[0]
+    evaluator = SlidingWindowEvaluator(fs, window_s=n / fs, hop_s=n / fs, options=options,
+                                       sperling_index=False, en12299=False, dose_axes='xyz')
+    if evaluator.window != n:  # n / fs · fs rounds back to n for any n < 2^52
+        raise SignalShapeError(f'cannot make one window of {n} samples at {fs:g} Hz')
+    (window,) = evaluator.process_weighted(data, weighted)
+    return window
+
+
+def _iso_axis(aw: np.ndarray, fs: float, weighting: str, window, index: int) -> AxisResult:
+    rms, peak_value, dose = window.aw[index], window.mtvv[index], window.vdv[index]
     ratios = metrics.exposure_ratios(rms, peak_value, dose, aw.size / fs)
     return AxisResult(
         weighting=weighting, aw=_float(rms), mtvv=_float(peak_value), vdv=_float(dose),
@@ -174,8 +188,11 @@ def evaluate_record(accel: ArrayLike, sample_rate_hz: float, *,
         return _weighted(data[:, index], fs, weighting)
 
     weighted = [weighted_axis(i, w) for i, w in enumerate(options.weightings)]
-    iso = _iso_result([_iso_axis(aw, fs, w, options.running_rms_method)
-                       for aw, w in zip(weighted, options.weightings, strict=True)],
+    window = _record_as_one_window(data, weighted, fs, options)
+    # What only a whole record has: crest factor, ratios, MSDV, bands, C_c, 5-minute N_MV.
+    iso = _iso_result([_iso_axis(aw, fs, w, window, i)
+                       for i, (aw, w) in enumerate(zip(weighted, options.weightings,
+                                                       strict=True))],
                       options.k_preset, metrics.msdv(weighted_axis(2, 'Wf'), fs))
 
     variant = options.sperling_variant

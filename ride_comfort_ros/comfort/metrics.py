@@ -3,6 +3,11 @@
 All functions take the weighted signal ``aw`` of shape (n,) (one axis) and the sample rate in
 Hz; they never modify their input.
 
+Every formula and constant lives here once: the whole-record functions below and the
+streaming windows (:mod:`~ride_comfort_ros.comfort.windows`, which keeps block sums) both go
+through :func:`rms_from_sum_of_squares`, :func:`vdv_from_sum_of_fourth_powers`,
+:func:`vibration_total_values`, :func:`running_rms_samples` and :func:`running_rms_decay`.
+
 - :func:`weighted_rms` a_w (6.1, eq. 1), m/s²;
 - :func:`running_rms` (6.3.1, eq. 2 linear / eq. 3 exponential, τ = 1 s) and
   :func:`mtvv` its maximum (eq. 4), m/s²;
@@ -55,6 +60,32 @@ K_PRESETS: dict[str, KPreset] = {
 }
 
 
+def running_rms_samples(sample_rate_hz: float, tau_s: float = RUNNING_RMS_TAU_S) -> int:
+    """Samples in the linear running r.m.s. window τ (at least 1)."""
+    return max(1, round(tau_s * sample_rate_hz))
+
+
+def running_rms_decay(sample_rate_hz: float, tau_s: float = RUNNING_RMS_TAU_S) -> float:
+    """Per-sample decay exp(-1 / (τ fs)) of the exponential running mean square (eq. 3)."""
+    return float(np.exp(-1.0 / (tau_s * sample_rate_hz)))
+
+
+def rms_from_sum_of_squares(sum_of_squares, count):
+    """sqrt(Σ a² / n) (a negative round-off sum gives 0); scalars or arrays."""
+    return np.sqrt(np.maximum(sum_of_squares, 0.0) / count)
+
+
+def vdv_from_sum_of_fourth_powers(sum_of_fourth_powers, sample_rate_hz: float):
+    """(Σ a⁴ / fs)^¼, the VDV of eq. 5 as a sum, m/s^1.75; scalars or arrays."""
+    return (np.maximum(sum_of_fourth_powers, 0.0) / sample_rate_hz) ** 0.25
+
+
+def vibration_total_values(aw_xyz: np.ndarray, k: tuple[float, float, float]) -> np.ndarray:
+    """a_v = sqrt(Σ k² a_w²) of each row of ``aw_xyz`` (m, 3), m/s² (ISO 2631-1 eq. 9)."""
+    weighted = np.asarray(aw_xyz, dtype=float) * np.asarray(k, dtype=float)
+    return np.sqrt(np.sum(weighted * weighted, axis=-1))
+
+
 def _as_signal(aw: np.ndarray, *, min_samples: int = 1) -> np.ndarray:
     data = np.asarray(aw, dtype=float)
     if data.ndim != 1:
@@ -68,7 +99,7 @@ def _as_signal(aw: np.ndarray, *, min_samples: int = 1) -> np.ndarray:
 def weighted_rms(aw: np.ndarray) -> float:
     """r.m.s. of the weighted acceleration, m/s²."""
     data = _as_signal(aw)
-    return float(np.sqrt(np.mean(data * data)))
+    return float(rms_from_sum_of_squares(data @ data, data.size))
 
 
 def running_rms(aw: np.ndarray, sample_rate_hz: float, *, tau_s: float = RUNNING_RMS_TAU_S,
@@ -81,7 +112,7 @@ def running_rms(aw: np.ndarray, sample_rate_hz: float, *, tau_s: float = RUNNING
     (integration from the start of the record) implies.
     """
     data = _as_signal(aw)
-    window = max(1, round(tau_s * sample_rate_hz))
+    window = running_rms_samples(sample_rate_hz, tau_s)
     if method == 'linear':
         if data.size < window:
             return np.zeros(0)
@@ -89,7 +120,7 @@ def running_rms(aw: np.ndarray, sample_rate_hz: float, *, tau_s: float = RUNNING
         mean_square = (cumulative[window:] - cumulative[:-window]) / window
         return np.sqrt(np.maximum(mean_square, 0.0))
     if method == 'exponential':
-        decay = np.exp(-1.0 / (tau_s * sample_rate_hz))
+        decay = running_rms_decay(sample_rate_hz, tau_s)
         mean_square = signal.lfilter([1.0 - decay], [1.0, -decay], data * data)
         return np.sqrt(mean_square)
     raise OptionError(f"running r.m.s. method must be 'linear' or 'exponential', got {method!r}")
@@ -105,7 +136,8 @@ def mtvv(aw: np.ndarray, sample_rate_hz: float, *, tau_s: float = RUNNING_RMS_TA
 def vdv(aw: np.ndarray, sample_rate_hz: float) -> float:
     """Vibration dose value (∫ aw⁴ dt)^¼, m/s^1.75."""
     data = _as_signal(aw)
-    return float((np.sum(data**4) / sample_rate_hz) ** 0.25)
+    squares = data * data
+    return float(vdv_from_sum_of_fourth_powers(squares @ squares, sample_rate_hz))
 
 
 def msdv(aw_f: np.ndarray, sample_rate_hz: float) -> float:
@@ -146,6 +178,4 @@ def k_preset(name: str) -> KPreset:
 def vibration_total_value(aw_xyz: tuple[float, float, float], k: tuple[float, float, float]
                           ) -> float:
     """a_v = sqrt(kx² awx² + ky² awy² + kz² awz²), m/s² (ISO 2631-1 eq. 9)."""
-    a = np.asarray(aw_xyz, dtype=float)
-    factors = np.asarray(k, dtype=float)
-    return float(np.sqrt(np.sum((factors * a) ** 2)))
+    return float(vibration_total_values(np.asarray(aw_xyz, dtype=float), k))

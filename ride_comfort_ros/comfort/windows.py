@@ -51,6 +51,8 @@ class WindowResult(NamedTuple):
 
     Units: aw, av, mtvv_z m/s²; vdv_z m/s^1.75 (over the window); end_time_s s from the first
     sample of the stream; Sperling indices and N_MV dimensionless (None when not computable).
+    ``mtvv`` and ``vdv`` hold x, y, z: None for an axis not among the evaluator's
+    ``dose_axes`` (by default z alone, so they repeat ``mtvv_z`` and ``vdv_z``).
     """
 
     end_sample: int
@@ -62,10 +64,18 @@ class WindowResult(NamedTuple):
     sperling_vertical: float | None
     sperling_lateral: float | None
     n_mv: float | None
+    mtvv: tuple[float | None, float | None, float | None]
+    vdv: tuple[float | None, float | None, float | None]
 
 
 # WindowResult from a tuple of its fields, without the length check of ``_make``.
 _new_window_result = functools.partial(tuple.__new__, WindowResult)
+
+
+def _replaced(values: tuple, index: int, value) -> tuple:
+    """``values`` with item ``index`` replaced (the state tuples are never changed in place,
+    so that a snapshot of them stays valid)."""
+    return (*values[:index], value, *values[index + 1:])
 
 
 def _none_where_nan(values: np.ndarray) -> list:
@@ -181,11 +191,20 @@ class SlidingWindowEvaluator:
     en12299 : bool, optional
         Compute N_MV (one more weighting filter, Wb EN 12299 on z, and Wd on x/y when the
         options weight them otherwise). Default true.
+    dose_axes : str, optional
+        Axes whose MTVV and VDV are computed, a subset of 'xyz' that holds z (default 'z':
+        each more axis costs one more running r.m.s. pass).
+
+    Notes
+    -----
+    The whole-record evaluation (:func:`~ride_comfort_ros.comfort.evaluate.evaluate_record`)
+    is this evaluator run over the record as one window (:meth:`process_weighted`, fed the
+    record's weighted axes), so a_w, a_v, MTVV and VDV have one implementation.
     """
 
     def __init__(self, sample_rate_hz: float, *, window_s: float = 60.0, hop_s: float = 1.0,
                  options: EvaluationOptions | None = None, sperling_index: bool = True,
-                 en12299: bool = True):
+                 en12299: bool = True, dose_axes: str = 'z'):
         self.sample_rate_hz = fs = validate_sample_rate(sample_rate_hz)
         self.options = options or EvaluationOptions()
         self.window = round(window_s * fs)
@@ -200,19 +219,27 @@ class SlidingWindowEvaluator:
         self._en_filters = [None if w == own else WeightingFilter(w, fs)
                             for w, own in zip(en_weightings, self.options.weightings,
                                               strict=True)] if en12299 else []
-        # Running r.m.s. of z: the last τ·fs - 1 squares (linear) or the state (exponential).
-        self._tau_samples = max(1, round(metrics.RUNNING_RMS_TAU_S * fs))
-        self._tail = np.zeros(0)
+        if not (dose_axes and set(dose_axes) <= set('xyz') and 'z' in dose_axes):
+            raise OptionError(f"dose_axes must be axes of 'xyz' that include z, got "
+                              f'{dose_axes!r}')
+        self._dose_axes = tuple(sorted('xyz'.index(axis) for axis in set(dose_axes)))
+        n_dose = len(self._dose_axes)
+        # Running r.m.s. per dose axis: the last τ·fs - 1 squares (linear) or the state
+        # (exponential).
+        self._tau_samples = metrics.running_rms_samples(fs)
+        self._tail = (np.zeros(0),) * n_dose
         self._buffers: dict[str, np.ndarray] = {}
-        self._decay = math.exp(-1.0 / self._tau_samples)
-        self._exp_state = np.zeros(1)
+        self._decay = metrics.running_rms_decay(fs)
+        self._exp_state = (np.zeros(1),) * n_dose
         self._with_sperling = bool(sperling_index)
         self._g = math.gcd(self.window, self.hop)
         self._blocks_per_window = self.window // self._g
-        # Per g-block: Σ x², Σ y², Σ z², Σ z⁴ (as Σ (z²)²) and the largest running sum of z².
-        self._g_reducer = _BlockReducer(self._g, ('sum_of_squares',) * 4 + ('max',))
-        self._g_sums = np.zeros((0, 4))  # the last window/g - 1 blocks, then the new ones
-        self._g_max = np.zeros(0)
+        # Per g-block: Σ x², Σ y², Σ z², then per dose axis Σ a⁴ (as Σ (a²)²), then per dose
+        # axis the largest running sum of a².
+        self._g_reducer = _BlockReducer(self._g, ('sum_of_squares',) * (3 + n_dose)
+                                        + ('max',) * n_dose)
+        self._g_sums = np.zeros((0, 3 + n_dose))  # the last window/g - 1 blocks, then new ones
+        self._g_max = np.zeros((0, n_dose))
         self._g_count = 0  # complete g-blocks so far
         self._s = round(BLOCK_S * fs)
         # 5-s blocks of raw y and z (Sperling) and of the EN 12299 weighted x, y, z.
@@ -262,18 +289,19 @@ class SlidingWindowEvaluator:
             raise
         return iso, en
 
-    def _running_mean_square_sums(self, z_squared: np.ndarray) -> np.ndarray:
-        """Per sample: τ·fs × the running mean square of z (linear), or the exponential one
-        scaled the same way; -inf where the stream is younger than τ (linear).
+    def _running_mean_square_sums(self, z_squared: np.ndarray, dose: int) -> np.ndarray:
+        """Per sample: τ·fs × the running mean square of dose axis ``dose`` (linear), or the
+        exponential one scaled the same way; -inf where the stream is younger than τ (linear).
 
-        The result is a view of a work buffer that the next call overwrites.
+        The result is a view of a work buffer that the next call for that axis overwrites.
         """
         size = self._tau_samples
         n = z_squared.size
-        sums = self._work('running', n)
+        sums = self._work(f'running {dose}', n)
         if self.options.running_rms_method == 'exponential':
-            values, self._exp_state = signal.lfilter([1 - self._decay], [1, -self._decay],
-                                                     z_squared, zi=self._exp_state)
+            values, state = signal.lfilter([1 - self._decay], [1, -self._decay],
+                                           z_squared, zi=self._exp_state[dose])
+            self._exp_state = _replaced(self._exp_state, dose, state)
             np.multiply(values, size, out=sums)
             return sums
         cumulative = self._work('cumulative', n + 1)
@@ -282,14 +310,15 @@ class SlidingWindowEvaluator:
         if n >= size:
             np.subtract(cumulative[size:], cumulative[:n + 1 - size], out=sums[size - 1:])
         head = min(n, size - 1)  # samples whose window reaches into the tail
-        tail = self._tail
+        tail = self._tail[dose]
         suffix = np.concatenate([np.cumsum(tail[::-1])[::-1], [0.0]])  # suffix[j] = Σ tail[j:]
         first_in_tail = tail.size - (size - 1) + np.arange(head)
         young = first_in_tail < 0
         for_head = suffix[np.maximum(first_in_tail, 0)]
         sums[:head] = np.where(young, -np.inf, for_head + cumulative[1:head + 1])
         extended_tail = np.concatenate([tail, z_squared[max(0, n - (size - 1)):]])
-        self._tail = extended_tail[max(0, extended_tail.size - (size - 1)):]
+        self._tail = _replaced(self._tail, dose,
+                               extended_tail[max(0, extended_tail.size - (size - 1)):])
         return sums
 
     def _work(self, name: str, n: int) -> np.ndarray:
@@ -321,21 +350,60 @@ class SlidingWindowEvaluator:
             results += self._process_piece(data[start:start + PIECE_SAMPLES])
         return results
 
+    def process_weighted(self, chunk: ArrayLike, weighted: list[np.ndarray],
+                         en12299_weighted: list[np.ndarray] | None = None
+                         ) -> list[WindowResult]:
+        """Feed samples already weighted: the results :meth:`process` gives for ``chunk``
+        (n, 3) when its filters put out ``weighted`` (x, y, z by the options' weightings) and
+        ``en12299_weighted`` (Wd, Wd, Wb EN 12299; needed with ``en12299``).
+
+        The whole-record evaluation uses it, with the record's delay-aligned weighted axes:
+        one window over the record is the same reduction as any window of a stream.
+        """
+        data = np.asarray(chunk, dtype=float)
+        columns = [np.asarray(w, dtype=float) for w in weighted]
+        en = [] if en12299_weighted is None else [np.asarray(w, dtype=float)
+                                                  for w in en12299_weighted]
+        if self._with_en12299 and len(en) != 3:
+            raise SignalShapeError('en12299_weighted must hold 3 weighted axes when N_MV is '
+                                   'computed')
+        if (data.ndim != 2 or data.shape[1] != 3 or len(columns) != 3
+                or any(c.shape != (data.shape[0],) for c in columns + en)):
+            raise SignalShapeError(f'chunk must have shape (n, 3) and every weighted axis '
+                                   f'shape (n,), got {data.shape}')
+        results = []
+        for start in range(0, max(data.shape[0], 1), PIECE_SAMPLES):
+            piece = slice(start, start + PIECE_SAMPLES)
+            results += self._reduce(data[piece], [c[piece] for c in columns],
+                                    [c[piece] for c in en])
+        return results
+
     def _process_piece(self, data: np.ndarray) -> list[WindowResult]:
         if data.shape[0] == 0:
             return []
         iso, en = self._weighted(data)  # refuses a chunk with NaN or Inf, before any change
-        z_squared = np.multiply(iso[2], iso[2], out=self._work('z_squared', data.shape[0]))
-        running = self._running_mean_square_sums(z_squared)
+        return self._reduce(data, iso, en)
+
+    def _reduce(self, data: np.ndarray, iso: list[np.ndarray], en: list[np.ndarray]
+                ) -> list[WindowResult]:
+        """Block sums and window results of weighted samples (``data`` raw, for Sperling)."""
+        n = data.shape[0]
+        if n == 0:
+            return []
+        squares = [np.multiply(iso[axis], iso[axis], out=self._work(f'squared {dose}', n))
+                   for dose, axis in enumerate(self._dose_axes)]
+        running = [self._running_mean_square_sums(squared, dose)
+                   for dose, squared in enumerate(squares)]
         raw = [data[:, 1], data[:, 2]] if self._with_sperling else []
         if raw or en:
             self._push_five_second_blocks(self._s_cutter.push(raw + en))
-        reduced = self._g_reducer.push([iso[0], iso[1], iso[2], z_squared, running])
+        reduced = self._g_reducer.push([iso[0], iso[1], iso[2], *squares, *running])
         if not reduced.shape[0]:
             return []
         first_new = self._g_count
-        self._g_sums = np.concatenate([self._g_sums, reduced[:, :4]])
-        self._g_max = np.concatenate([self._g_max, reduced[:, 4]])
+        n_sums = 3 + len(self._dose_axes)
+        self._g_sums = np.concatenate([self._g_sums, reduced[:, :n_sums]])
+        self._g_max = np.concatenate([self._g_max, reduced[:, n_sums:]])
         self._g_count += reduced.shape[0]
         results = self._evaluate(first_new)
         self._forget_old_five_second_blocks()
@@ -384,24 +452,36 @@ class SlidingWindowEvaluator:
             return []
         offset = self._g_count - len(self._g_sums)  # block number - 1 of history row 0
         last_row = block_end - 1 - offset
-        cumulative = np.concatenate([np.zeros((1, 4)), np.cumsum(self._g_sums, axis=0)])
+        cumulative = np.concatenate([np.zeros((1, self._g_sums.shape[1])),
+                                     np.cumsum(self._g_sums, axis=0)])
         sums = cumulative[last_row + 1] - cumulative[last_row + 1 - per_window]
-        windows_max = np.lib.stride_tricks.sliding_window_view(self._g_max, per_window)
-        peak_sum = windows_max.max(axis=1)[last_row + 1 - per_window]
+        windows_max = np.lib.stride_tricks.sliding_window_view(self._g_max, per_window, axis=0)
+        peak_sum = windows_max.max(axis=-1)[last_row + 1 - per_window]  # (windows, doses)
         with np.errstate(invalid='ignore'):
             peak = np.where(np.isfinite(peak_sum),
-                            np.sqrt(np.maximum(peak_sum, 0.0) / self._tau_samples), np.nan)
-        aw = np.sqrt(np.maximum(sums[:, :3], 0.0) / self.window)
-        av = np.sqrt(np.sum((aw * np.asarray(self._k)) ** 2, axis=1))
-        vdv = (np.maximum(sums[:, 3], 0.0) / fs) ** 0.25
+                            metrics.rms_from_sum_of_squares(peak_sum, self._tau_samples),
+                            np.nan)
+        aw = metrics.rms_from_sum_of_squares(sums[:, :3], self.window)
+        av = metrics.vibration_total_values(aw, self._k)
+        vdv = metrics.vdv_from_sum_of_fourth_powers(sums[:, 3:], fs)
         wz_v, wz_l, n_mv = self._five_second_quantities(end)
+        z = self._dose_axes.index(2)
+        peaks = _none_where_nan(peak)
         # Plain Python numbers first (tolist), then one small tuple per hop: at a 1-s hop an
         # hour of samples makes 3600 results, and per-element numpy calls would cost more than
         # the sums themselves.
         aw_tuples = zip(*aw.T.tolist(), strict=True)
         columns = zip(end.tolist(), (end / fs).tolist(), aw_tuples, av.tolist(),
-                      _none_where_nan(peak), vdv.tolist(), wz_v, wz_l, n_mv, strict=True)
+                      [row[z] for row in peaks], vdv[:, z].tolist(), wz_v, wz_l, n_mv,
+                      self._per_axis(peaks), self._per_axis(vdv.tolist()), strict=True)
         return list(map(_new_window_result, columns))
+
+    def _per_axis(self, rows: list[list]) -> list[tuple]:
+        """(x, y, z) tuples from rows of dose-axis values, None for the other axes."""
+        if self._dose_axes == (2,):
+            return [(None, None, row[0]) for row in rows]
+        return [tuple(row[self._dose_axes.index(axis)] if axis in self._dose_axes else None
+                      for axis in range(3)) for row in rows]
 
     def _five_second_quantities(self, end: np.ndarray) -> tuple[list, list, list]:
         """Sperling and N_MV of each window from the 5-s blocks inside it (None if none)."""

@@ -7,7 +7,7 @@ import pytest
 
 from ride_comfort_ros.comfort import en12299, metrics, sperling, windows
 from ride_comfort_ros.comfort.errors import OptionError, SignalShapeError
-from ride_comfort_ros.comfort.evaluate import EvaluationOptions
+from ride_comfort_ros.comfort.evaluate import EvaluationOptions, evaluate_record
 from ride_comfort_ros.comfort.weighting import WeightingFilter
 from ride_comfort_ros.comfort.windows import SlidingWindowEvaluator
 
@@ -120,3 +120,70 @@ def test_exponential_running_rms_option_reaches_the_windows():
     weighted_z = WeightingFilter('Wk', FS).process(x[:, 2])
     expected = metrics.running_rms(weighted_z, FS, method='exponential')[-1000:].max()
     assert result.mtvv_z == pytest.approx(expected, rel=1e-9)
+
+
+# --- one engine: the whole record is one window of the stream (issue 13) -------------------
+
+def test_a_stream_fed_in_chunks_gives_over_one_window_what_the_whole_record_evaluation_gives():
+    # At 500 Hz the weightings have no pure delay, so the streaming filters and the aligned
+    # whole-record weighting put out the same samples; the window over the whole stream,
+    # fed in uneven chunks, must then give the record's values to round-off.
+    fs = 500.0
+    rng = np.random.default_rng(12)
+    x = rng.normal(scale=0.3, size=(15_000, 3)) + np.array([0.0, 0.0, 9.81])
+    evaluator = SlidingWindowEvaluator(fs, window_s=30.0, hop_s=30.0, dose_axes='xyz')
+    results = []
+    for chunk in np.array_split(x, 17):
+        results += evaluator.process(chunk)
+    (window,) = results
+    record = evaluate_record(x, fs)
+    for index, axis in enumerate('xyz'):
+        expected = record.iso2631.axis(axis)
+        assert window.aw[index] == pytest.approx(expected.aw, rel=1e-12)
+        assert window.mtvv[index] == pytest.approx(expected.mtvv, rel=1e-12)
+        assert window.vdv[index] == pytest.approx(expected.vdv, rel=1e-12)
+    assert window.av == pytest.approx(record.iso2631.av, rel=1e-12)
+    assert window.sperling_vertical == pytest.approx(record.sperling.vertical, rel=1e-12)
+    assert window.n_mv == pytest.approx(record.en12299.n_mv, rel=1e-12)
+
+
+def test_mtvv_and_vdv_of_every_dose_axis_equal_the_offline_functions():
+    x = _record()
+    results = SlidingWindowEvaluator(FS, window_s=10.0, hop_s=5.0, dose_axes='xyz').process(x)
+    default = SlidingWindowEvaluator(FS, window_s=10.0, hop_s=5.0).process(x)
+    last = results[-1]
+    for index, name in enumerate(('Wd', 'Wd', 'Wk')):
+        weighted = WeightingFilter(name, FS).process(x[:, index])
+        assert last.vdv[index] == pytest.approx(metrics.vdv(weighted[-1000:], FS), rel=1e-12)
+        assert last.mtvv[index] == pytest.approx(
+            metrics.mtvv(weighted[-1000 - int(FS) + 1:], FS), rel=1e-12)
+    # z alone by default: the same z values, and None for x and y
+    assert default[-1].mtvv == (None, None, last.mtvv_z) and default[-1].mtvv_z == last.mtvv_z
+    assert default[-1].vdv == (None, None, last.vdv_z)
+    with pytest.raises(OptionError, match='dose_axes'):
+        SlidingWindowEvaluator(FS, dose_axes='xy')
+
+
+def test_the_exponential_running_rms_decays_as_the_offline_one_at_any_rate():
+    # 99.7 Hz: τ·fs = 99.7 samples. The windows used exp(-1 / round(τ·fs)) and the offline
+    # function exp(-1 / (τ·fs)); one decay constant now serves both.
+    fs = 99.7
+    x = _record(2000)
+    options = EvaluationOptions(running_rms_method='exponential')
+    (window,) = SlidingWindowEvaluator(fs, window_s=2000 / fs, hop_s=2000 / fs,
+                                       options=options).process(x)
+    weighted_z = WeightingFilter('Wk', fs).process(x[:, 2])
+    assert window.mtvv_z == pytest.approx(
+        metrics.mtvv(weighted_z, fs, method='exponential'), rel=1e-12)
+
+
+def test_a_restored_state_gives_the_results_of_a_block_never_fed():
+    x = _record()
+    evaluator = SlidingWindowEvaluator(FS, window_s=6.0, hop_s=1.5)
+    reference = SlidingWindowEvaluator(FS, window_s=6.0, hop_s=1.5)
+    evaluator.process(x[:1234])
+    reference.process(x[:1234])
+    saved = evaluator.save_state()
+    evaluator.process(x[1234:2000] * 3.0)  # a block that a later step refuses
+    evaluator.restore_state(saved)
+    assert evaluator.process(x[1234:]) == reference.process(x[1234:])
