@@ -224,6 +224,9 @@ class SlidingWindowEvaluator:
                               f'{dose_axes!r}')
         self._dose_axes = tuple(sorted('xyz'.index(axis) for axis in set(dose_axes)))
         n_dose = len(self._dose_axes)
+        # Work-buffer names of each dose axis, made once (they are looked up per chunk).
+        self._squared_names = tuple(f'squared {dose}' for dose in range(n_dose))
+        self._running_names = tuple(f'running {dose}' for dose in range(n_dose))
         # Running r.m.s. per dose axis: the last τ·fs - 1 squares (linear) or the state
         # (exponential).
         self._tau_samples = metrics.running_rms_samples(fs)
@@ -297,7 +300,7 @@ class SlidingWindowEvaluator:
         """
         size = self._tau_samples
         n = z_squared.size
-        sums = self._work(f'running {dose}', n)
+        sums = self._work(self._running_names[dose], n)
         if self.options.running_rms_method == 'exponential':
             values, state = signal.lfilter([1 - self._decay], [1, -self._decay],
                                            z_squared, zi=self._exp_state[dose])
@@ -390,8 +393,8 @@ class SlidingWindowEvaluator:
         n = data.shape[0]
         if n == 0:
             return []
-        squares = [np.multiply(iso[axis], iso[axis], out=self._work(f'squared {dose}', n))
-                   for dose, axis in enumerate(self._dose_axes)]
+        squares = [np.multiply(iso[axis], iso[axis], out=self._work(name, n))
+                   for name, axis in zip(self._squared_names, self._dose_axes, strict=True)]
         running = [self._running_mean_square_sums(squared, dose)
                    for dose, squared in enumerate(squares)]
         raw = [data[:, 1], data[:, 2]] if self._with_sperling else []
