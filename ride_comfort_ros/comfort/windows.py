@@ -4,8 +4,9 @@
 steady-state start) and reduces the stream to small blocks, so that each hop costs little and
 memory is bounded by the window:
 
-- *g-blocks* of g = gcd(window, hop) samples hold, per axis, Σ a_w² (and Σ a_w⁴ and the largest
-  running r.m.s. of z). a_w, a_v and VDV of a window are sums over its window/g blocks, MTVV the
+- *g-blocks* of g = gcd(window, hop) samples hold, per axis, Σ a_w² (and, per dose axis, z
+  by default, Σ a_w⁴ and the largest running r.m.s.). a_w, a_v and VDV of a window are sums
+  over its window/g blocks (through the formulas of :mod:`metrics`), MTVV the
   largest block maximum. The running r.m.s. (τ = 1 s, linear or exponential) runs over the
   stream, so a window's MTVV may use up to τ of samples before the window start.
 - *5-s blocks* aligned to the stream start hold Sperling's Wz^10 (vertical: raw z, lateral:
