@@ -99,7 +99,8 @@ def _as_signal(aw: np.ndarray, *, min_samples: int = 1) -> np.ndarray:
 def weighted_rms(aw: np.ndarray) -> float:
     """r.m.s. of the weighted acceleration, m/s²."""
     data = _as_signal(aw)
-    return float(rms_from_sum_of_squares(data @ data, data.size))
+    # einsum: one pass, no temporary, and no BLAS call (whose threads cost more than the sum)
+    return float(rms_from_sum_of_squares(np.einsum('i,i->', data, data), data.size))
 
 
 def running_rms(aw: np.ndarray, sample_rate_hz: float, *, tau_s: float = RUNNING_RMS_TAU_S,
@@ -137,7 +138,8 @@ def vdv(aw: np.ndarray, sample_rate_hz: float) -> float:
     """Vibration dose value (∫ aw⁴ dt)^¼, m/s^1.75."""
     data = _as_signal(aw)
     squares = data * data
-    return float(vdv_from_sum_of_fourth_powers(squares @ squares, sample_rate_hz))
+    return float(vdv_from_sum_of_fourth_powers(np.einsum('i,i->', squares, squares),
+                                               sample_rate_hz))
 
 
 def msdv(aw_f: np.ndarray, sample_rate_hz: float) -> float:

@@ -285,6 +285,15 @@ def _design(name: str, fs: float) -> tuple[np.ndarray, int]:
     return sos, delay
 
 
+@lru_cache(maxsize=64)
+def _unit_step_state(name: str, fs: float) -> np.ndarray:
+    """The sections' state in the steady state of a unit constant input (read-only; it takes
+    a linear solve, so it is made once per design, not once per filter)."""
+    state = signal.sosfilt_zi(_design(name, fs)[0])
+    state.setflags(write=False)
+    return state
+
+
 def digital_sos(name: str, sample_rate_hz: float) -> np.ndarray:
     """Second-order sections of the digital weighting ``name`` at ``sample_rate_hz`` (Hz).
 
@@ -355,7 +364,7 @@ class WeightingFilter:
         self.sos = np.array(digital_sos(self.name, self.sample_rate_hz))
         # The output is the analog weighting of the input this many samples earlier.
         self.delay_samples = digital_delay_samples(self.name, self.sample_rate_hz)
-        self._unit_step_state = signal.sosfilt_zi(self.sos)
+        self._unit_step_state = _unit_step_state(self.name, self.sample_rate_hz)
         self._state: np.ndarray | None = None
         self._channels: int | None = None
 
