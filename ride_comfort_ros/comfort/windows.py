@@ -52,8 +52,8 @@ class WindowResult(NamedTuple):
 
     Units: aw, av, mtvv_z m/s²; vdv_z m/s^1.75 (over the window); end_time_s s from the first
     sample of the stream; Sperling indices and N_MV dimensionless (None when not computable).
-    ``mtvv`` and ``vdv`` hold x, y, z: None for an axis not among the evaluator's
-    ``dose_axes`` (by default z alone, so they repeat ``mtvv_z`` and ``vdv_z``).
+    ``mtvv_x``, ``mtvv_y``, ``vdv_x``, ``vdv_y`` are None unless the evaluator's ``dose_axes``
+    hold that axis (by default z alone); ``mtvv`` and ``vdv`` give all three axes as a tuple.
     """
 
     end_sample: int
@@ -65,8 +65,20 @@ class WindowResult(NamedTuple):
     sperling_vertical: float | None
     sperling_lateral: float | None
     n_mv: float | None
-    mtvv: tuple[float | None, float | None, float | None]
-    vdv: tuple[float | None, float | None, float | None]
+    mtvv_x: float | None
+    mtvv_y: float | None
+    vdv_x: float | None
+    vdv_y: float | None
+
+    @property
+    def mtvv(self) -> tuple[float | None, float | None, float | None]:
+        """MTVV of x, y, z, m/s² (None off the dose axes)."""
+        return (self.mtvv_x, self.mtvv_y, self.mtvv_z)
+
+    @property
+    def vdv(self) -> tuple[float | None, float | None, float | None]:
+        """VDV of x, y, z over the window, m/s^1.75 (None off the dose axes)."""
+        return (self.vdv_x, self.vdv_y, self.vdv_z)
 
 
 # WindowResult from a tuple of its fields, without the length check of ``_make``.
@@ -469,23 +481,18 @@ class SlidingWindowEvaluator:
         av = metrics.vibration_total_values(aw, self._k)
         vdv = metrics.vdv_from_sum_of_fourth_powers(sums[:, 3:], fs)
         wz_v, wz_l, n_mv = self._five_second_quantities(end)
-        z = self._dose_axes.index(2)
-        peaks = _none_where_nan(peak)
+        none = [None] * end.size
+        peaks, doses = [none] * 3, [none] * 3  # per axis x, y, z
+        for dose, axis in enumerate(self._dose_axes):
+            peaks[axis], doses[axis] = _none_where_nan(peak[:, dose]), vdv[:, dose].tolist()
         # Plain Python numbers first (tolist), then one small tuple per hop: at a 1-s hop an
         # hour of samples makes 3600 results, and per-element numpy calls would cost more than
         # the sums themselves.
         aw_tuples = zip(*aw.T.tolist(), strict=True)
-        columns = zip(end.tolist(), (end / fs).tolist(), aw_tuples, av.tolist(),
-                      [row[z] for row in peaks], vdv[:, z].tolist(), wz_v, wz_l, n_mv,
-                      self._per_axis(peaks), self._per_axis(vdv.tolist()), strict=True)
+        columns = zip(end.tolist(), (end / fs).tolist(), aw_tuples, av.tolist(), peaks[2],
+                      doses[2], wz_v, wz_l, n_mv, peaks[0], peaks[1], doses[0], doses[1],
+                      strict=True)
         return list(map(_new_window_result, columns))
-
-    def _per_axis(self, rows: list[list]) -> list[tuple]:
-        """(x, y, z) tuples from rows of dose-axis values, None for the other axes."""
-        if self._dose_axes == (2,):
-            return [(None, None, row[0]) for row in rows]
-        return [tuple(row[self._dose_axes.index(axis)] if axis in self._dose_axes else None
-                      for axis in range(3)) for row in rows]
 
     def _five_second_quantities(self, end: np.ndarray) -> tuple[list, list, list]:
         """Sperling and N_MV of each window from the 5-s blocks inside it (None if none)."""
