@@ -4,8 +4,9 @@
 steady-state start) and reduces the stream to small blocks, so that each hop costs little and
 memory is bounded by the window:
 
-- *g-blocks* of g = gcd(window, hop) samples hold, per axis, Σ a_w² (and Σ a_w⁴ and the largest
-  running r.m.s. of z). a_w, a_v and VDV of a window are sums over its window/g blocks, MTVV the
+- *g-blocks* of g = gcd(window, hop) samples hold, per axis, Σ a_w² (and, per dose axis, z
+  by default, Σ a_w⁴ and the largest running r.m.s.). a_w, a_v and VDV of a window are sums
+  over its window/g blocks (through the formulas of :mod:`metrics`), MTVV the
   largest block maximum. The running r.m.s. (τ = 1 s, linear or exponential) runs over the
   stream, so a window's MTVV may use up to τ of samples before the window start.
 - *5-s blocks* aligned to the stream start hold Sperling's Wz^10 (vertical: raw z, lateral:
@@ -51,6 +52,8 @@ class WindowResult(NamedTuple):
 
     Units: aw, av, mtvv_z m/s²; vdv_z m/s^1.75 (over the window); end_time_s s from the first
     sample of the stream; Sperling indices and N_MV dimensionless (None when not computable).
+    ``mtvv_x``, ``mtvv_y``, ``vdv_x``, ``vdv_y`` are None unless the evaluator's ``dose_axes``
+    hold that axis (by default z alone); ``mtvv`` and ``vdv`` give all three axes as a tuple.
     """
 
     end_sample: int
@@ -62,10 +65,30 @@ class WindowResult(NamedTuple):
     sperling_vertical: float | None
     sperling_lateral: float | None
     n_mv: float | None
+    mtvv_x: float | None
+    mtvv_y: float | None
+    vdv_x: float | None
+    vdv_y: float | None
+
+    @property
+    def mtvv(self) -> tuple[float | None, float | None, float | None]:
+        """MTVV of x, y, z, m/s² (None off the dose axes)."""
+        return (self.mtvv_x, self.mtvv_y, self.mtvv_z)
+
+    @property
+    def vdv(self) -> tuple[float | None, float | None, float | None]:
+        """VDV of x, y, z over the window, m/s^1.75 (None off the dose axes)."""
+        return (self.vdv_x, self.vdv_y, self.vdv_z)
 
 
 # WindowResult from a tuple of its fields, without the length check of ``_make``.
 _new_window_result = functools.partial(tuple.__new__, WindowResult)
+
+
+def _replaced(values: tuple, index: int, value) -> tuple:
+    """``values`` with item ``index`` replaced (the state tuples are never changed in place,
+    so that a snapshot of them stays valid)."""
+    return (*values[:index], value, *values[index + 1:])
 
 
 def _none_where_nan(values: np.ndarray) -> list:
@@ -181,11 +204,20 @@ class SlidingWindowEvaluator:
     en12299 : bool, optional
         Compute N_MV (one more weighting filter, Wb EN 12299 on z, and Wd on x/y when the
         options weight them otherwise). Default true.
+    dose_axes : str, optional
+        Axes whose MTVV and VDV are computed, a subset of 'xyz' that holds z (default 'z':
+        each more axis costs one more running r.m.s. pass).
+
+    Notes
+    -----
+    The whole-record evaluation (:func:`~ride_comfort_ros.comfort.evaluate.evaluate_record`)
+    is this evaluator run over the record as one window (:meth:`process_weighted`, fed the
+    record's weighted axes), so a_w, a_v, MTVV and VDV have one implementation.
     """
 
     def __init__(self, sample_rate_hz: float, *, window_s: float = 60.0, hop_s: float = 1.0,
                  options: EvaluationOptions | None = None, sperling_index: bool = True,
-                 en12299: bool = True):
+                 en12299: bool = True, dose_axes: str = 'z'):
         self.sample_rate_hz = fs = validate_sample_rate(sample_rate_hz)
         self.options = options or EvaluationOptions()
         self.window = round(window_s * fs)
@@ -200,19 +232,30 @@ class SlidingWindowEvaluator:
         self._en_filters = [None if w == own else WeightingFilter(w, fs)
                             for w, own in zip(en_weightings, self.options.weightings,
                                               strict=True)] if en12299 else []
-        # Running r.m.s. of z: the last τ·fs - 1 squares (linear) or the state (exponential).
-        self._tau_samples = max(1, round(metrics.RUNNING_RMS_TAU_S * fs))
-        self._tail = np.zeros(0)
+        if not (dose_axes and set(dose_axes) <= set('xyz') and 'z' in dose_axes):
+            raise OptionError(f"dose_axes must be axes of 'xyz' that include z, got "
+                              f'{dose_axes!r}')
+        self._dose_axes = tuple(sorted('xyz'.index(axis) for axis in set(dose_axes)))
+        n_dose = len(self._dose_axes)
+        # Work-buffer names of each dose axis, made once (they are looked up per chunk).
+        self._squared_names = tuple(f'squared {dose}' for dose in range(n_dose))
+        self._running_names = tuple(f'running {dose}' for dose in range(n_dose))
+        # Running r.m.s. per dose axis: the last τ·fs - 1 squares (linear) or the state
+        # (exponential).
+        self._tau_samples = metrics.running_rms_samples(fs)
+        self._tail = (np.zeros(0),) * n_dose
         self._buffers: dict[str, np.ndarray] = {}
-        self._decay = math.exp(-1.0 / self._tau_samples)
-        self._exp_state = np.zeros(1)
+        self._decay = metrics.running_rms_decay(fs)
+        self._exp_state = (np.zeros(1),) * n_dose
         self._with_sperling = bool(sperling_index)
         self._g = math.gcd(self.window, self.hop)
         self._blocks_per_window = self.window // self._g
-        # Per g-block: Σ x², Σ y², Σ z², Σ z⁴ (as Σ (z²)²) and the largest running sum of z².
-        self._g_reducer = _BlockReducer(self._g, ('sum_of_squares',) * 4 + ('max',))
-        self._g_sums = np.zeros((0, 4))  # the last window/g - 1 blocks, then the new ones
-        self._g_max = np.zeros(0)
+        # Per g-block: Σ x², Σ y², Σ z², then per dose axis Σ a⁴ (as Σ (a²)²), then per dose
+        # axis the largest running sum of a².
+        self._g_reducer = _BlockReducer(self._g, ('sum_of_squares',) * (3 + n_dose)
+                                        + ('max',) * n_dose)
+        self._g_sums = np.zeros((0, 3 + n_dose))  # the last window/g - 1 blocks, then new ones
+        self._g_max = np.zeros((0, n_dose))
         self._g_count = 0  # complete g-blocks so far
         self._s = round(BLOCK_S * fs)
         # 5-s blocks of raw y and z (Sperling) and of the EN 12299 weighted x, y, z.
@@ -222,6 +265,30 @@ class SlidingWindowEvaluator:
         self._s_rms = np.zeros((0, 3))
         self._s_first = 1  # block number (1-based) of the first kept 5-s block
         self._s_count = 0
+
+    # What a block changes; each is replaced by a new object, never changed in place, so a
+    # snapshot holds references, not copies.
+    _STATE_ATTRIBUTES = ('_tail', '_exp_state', '_g_sums', '_g_max', '_g_count', '_s_wz10',
+                         '_s_rms', '_s_first', '_s_count')
+
+    def save_state(self) -> tuple:
+        """An opaque snapshot of the stream state, for :meth:`restore_state` (cheap: it copies
+        only the filters' few state values)."""
+        filters = [f for f in (*self._filters, *self._en_filters) if f is not None]
+        return ([f.save_state() for f in filters],
+                [getattr(self, name) for name in self._STATE_ATTRIBUTES],
+                (self._g_reducer._partial, self._g_reducer._count), self._s_cutter._pending)
+
+    def restore_state(self, saved: tuple) -> None:
+        """Go back to a state returned by :meth:`save_state`."""
+        filter_states, values, reducer, pending = saved
+        filters = [f for f in (*self._filters, *self._en_filters) if f is not None]
+        for weighting_filter, state in zip(filters, filter_states, strict=True):
+            weighting_filter.restore_state(state)
+        for name, value in zip(self._STATE_ATTRIBUTES, values, strict=True):
+            setattr(self, name, value)
+        self._g_reducer._partial, self._g_reducer._count = reducer
+        self._s_cutter._pending = pending
 
     def _weighted(self, data: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
         """The ISO and EN 12299 weighted columns; all filters advance, or none does."""
@@ -238,18 +305,19 @@ class SlidingWindowEvaluator:
             raise
         return iso, en
 
-    def _running_mean_square_sums(self, z_squared: np.ndarray) -> np.ndarray:
-        """Per sample: τ·fs × the running mean square of z (linear), or the exponential one
-        scaled the same way; -inf where the stream is younger than τ (linear).
+    def _running_mean_square_sums(self, z_squared: np.ndarray, dose: int) -> np.ndarray:
+        """Per sample: τ·fs × the running mean square of dose axis ``dose`` (linear), or the
+        exponential one scaled the same way; -inf where the stream is younger than τ (linear).
 
-        The result is a view of a work buffer that the next call overwrites.
+        The result is a view of a work buffer that the next call for that axis overwrites.
         """
         size = self._tau_samples
         n = z_squared.size
-        sums = self._work('running', n)
+        sums = self._work(self._running_names[dose], n)
         if self.options.running_rms_method == 'exponential':
-            values, self._exp_state = signal.lfilter([1 - self._decay], [1, -self._decay],
-                                                     z_squared, zi=self._exp_state)
+            values, state = signal.lfilter([1 - self._decay], [1, -self._decay],
+                                           z_squared, zi=self._exp_state[dose])
+            self._exp_state = _replaced(self._exp_state, dose, state)
             np.multiply(values, size, out=sums)
             return sums
         cumulative = self._work('cumulative', n + 1)
@@ -258,14 +326,15 @@ class SlidingWindowEvaluator:
         if n >= size:
             np.subtract(cumulative[size:], cumulative[:n + 1 - size], out=sums[size - 1:])
         head = min(n, size - 1)  # samples whose window reaches into the tail
-        tail = self._tail
+        tail = self._tail[dose]
         suffix = np.concatenate([np.cumsum(tail[::-1])[::-1], [0.0]])  # suffix[j] = Σ tail[j:]
         first_in_tail = tail.size - (size - 1) + np.arange(head)
         young = first_in_tail < 0
         for_head = suffix[np.maximum(first_in_tail, 0)]
         sums[:head] = np.where(young, -np.inf, for_head + cumulative[1:head + 1])
         extended_tail = np.concatenate([tail, z_squared[max(0, n - (size - 1)):]])
-        self._tail = extended_tail[max(0, extended_tail.size - (size - 1)):]
+        self._tail = _replaced(self._tail, dose,
+                               extended_tail[max(0, extended_tail.size - (size - 1)):])
         return sums
 
     def _work(self, name: str, n: int) -> np.ndarray:
@@ -297,21 +366,60 @@ class SlidingWindowEvaluator:
             results += self._process_piece(data[start:start + PIECE_SAMPLES])
         return results
 
+    def process_weighted(self, chunk: ArrayLike, weighted: list[np.ndarray],
+                         en12299_weighted: list[np.ndarray] | None = None
+                         ) -> list[WindowResult]:
+        """Feed samples already weighted: the results :meth:`process` gives for ``chunk``
+        (n, 3) when its filters put out ``weighted`` (x, y, z by the options' weightings) and
+        ``en12299_weighted`` (Wd, Wd, Wb EN 12299; needed with ``en12299``).
+
+        The whole-record evaluation uses it, with the record's delay-aligned weighted axes:
+        one window over the record is the same reduction as any window of a stream.
+        """
+        data = np.asarray(chunk, dtype=float)
+        columns = [np.asarray(w, dtype=float) for w in weighted]
+        en = [] if en12299_weighted is None else [np.asarray(w, dtype=float)
+                                                  for w in en12299_weighted]
+        if self._with_en12299 and len(en) != 3:
+            raise SignalShapeError('en12299_weighted must hold 3 weighted axes when N_MV is '
+                                   'computed')
+        if (data.ndim != 2 or data.shape[1] != 3 or len(columns) != 3
+                or any(c.shape != (data.shape[0],) for c in columns + en)):
+            raise SignalShapeError(f'chunk must have shape (n, 3) and every weighted axis '
+                                   f'shape (n,), got {data.shape}')
+        results = []
+        for start in range(0, max(data.shape[0], 1), PIECE_SAMPLES):
+            piece = slice(start, start + PIECE_SAMPLES)
+            results += self._reduce(data[piece], [c[piece] for c in columns],
+                                    [c[piece] for c in en])
+        return results
+
     def _process_piece(self, data: np.ndarray) -> list[WindowResult]:
         if data.shape[0] == 0:
             return []
         iso, en = self._weighted(data)  # refuses a chunk with NaN or Inf, before any change
-        z_squared = np.multiply(iso[2], iso[2], out=self._work('z_squared', data.shape[0]))
-        running = self._running_mean_square_sums(z_squared)
+        return self._reduce(data, iso, en)
+
+    def _reduce(self, data: np.ndarray, iso: list[np.ndarray], en: list[np.ndarray]
+                ) -> list[WindowResult]:
+        """Block sums and window results of weighted samples (``data`` raw, for Sperling)."""
+        n = data.shape[0]
+        if n == 0:
+            return []
+        squares = [np.multiply(iso[axis], iso[axis], out=self._work(name, n))
+                   for name, axis in zip(self._squared_names, self._dose_axes, strict=True)]
+        running = [self._running_mean_square_sums(squared, dose)
+                   for dose, squared in enumerate(squares)]
         raw = [data[:, 1], data[:, 2]] if self._with_sperling else []
         if raw or en:
             self._push_five_second_blocks(self._s_cutter.push(raw + en))
-        reduced = self._g_reducer.push([iso[0], iso[1], iso[2], z_squared, running])
+        reduced = self._g_reducer.push([iso[0], iso[1], iso[2], *squares, *running])
         if not reduced.shape[0]:
             return []
         first_new = self._g_count
-        self._g_sums = np.concatenate([self._g_sums, reduced[:, :4]])
-        self._g_max = np.concatenate([self._g_max, reduced[:, 4]])
+        n_sums = 3 + len(self._dose_axes)
+        self._g_sums = np.concatenate([self._g_sums, reduced[:, :n_sums]])
+        self._g_max = np.concatenate([self._g_max, reduced[:, n_sums:]])
         self._g_count += reduced.shape[0]
         results = self._evaluate(first_new)
         self._forget_old_five_second_blocks()
@@ -360,23 +468,30 @@ class SlidingWindowEvaluator:
             return []
         offset = self._g_count - len(self._g_sums)  # block number - 1 of history row 0
         last_row = block_end - 1 - offset
-        cumulative = np.concatenate([np.zeros((1, 4)), np.cumsum(self._g_sums, axis=0)])
+        cumulative = np.concatenate([np.zeros((1, self._g_sums.shape[1])),
+                                     np.cumsum(self._g_sums, axis=0)])
         sums = cumulative[last_row + 1] - cumulative[last_row + 1 - per_window]
-        windows_max = np.lib.stride_tricks.sliding_window_view(self._g_max, per_window)
-        peak_sum = windows_max.max(axis=1)[last_row + 1 - per_window]
+        windows_max = np.lib.stride_tricks.sliding_window_view(self._g_max, per_window, axis=0)
+        peak_sum = windows_max.max(axis=-1)[last_row + 1 - per_window]  # (windows, doses)
         with np.errstate(invalid='ignore'):
             peak = np.where(np.isfinite(peak_sum),
-                            np.sqrt(np.maximum(peak_sum, 0.0) / self._tau_samples), np.nan)
-        aw = np.sqrt(np.maximum(sums[:, :3], 0.0) / self.window)
-        av = np.sqrt(np.sum((aw * np.asarray(self._k)) ** 2, axis=1))
-        vdv = (np.maximum(sums[:, 3], 0.0) / fs) ** 0.25
+                            metrics.rms_from_sum_of_squares(peak_sum, self._tau_samples),
+                            np.nan)
+        aw = metrics.rms_from_sum_of_squares(sums[:, :3], self.window)
+        av = metrics.vibration_total_values(aw, self._k)
+        vdv = metrics.vdv_from_sum_of_fourth_powers(sums[:, 3:], fs)
         wz_v, wz_l, n_mv = self._five_second_quantities(end)
+        none = [None] * end.size
+        peaks, doses = [none] * 3, [none] * 3  # per axis x, y, z
+        for dose, axis in enumerate(self._dose_axes):
+            peaks[axis], doses[axis] = _none_where_nan(peak[:, dose]), vdv[:, dose].tolist()
         # Plain Python numbers first (tolist), then one small tuple per hop: at a 1-s hop an
         # hour of samples makes 3600 results, and per-element numpy calls would cost more than
         # the sums themselves.
         aw_tuples = zip(*aw.T.tolist(), strict=True)
-        columns = zip(end.tolist(), (end / fs).tolist(), aw_tuples, av.tolist(),
-                      _none_where_nan(peak), vdv.tolist(), wz_v, wz_l, n_mv, strict=True)
+        columns = zip(end.tolist(), (end / fs).tolist(), aw_tuples, av.tolist(), peaks[2],
+                      doses[2], wz_v, wz_l, n_mv, peaks[0], peaks[1], doses[0], doses[1],
+                      strict=True)
         return list(map(_new_window_result, columns))
 
     def _five_second_quantities(self, end: np.ndarray) -> tuple[list, list, list]:

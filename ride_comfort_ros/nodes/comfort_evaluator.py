@@ -7,6 +7,9 @@ hop ``std_msgs/Float64`` values under ``comfort/`` and a ``diagnostic_msgs/Diagn
 this node only wires topics, parameters and time.
 """
 
+from dataclasses import replace
+from types import MappingProxyType
+
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -18,13 +21,14 @@ from std_msgs.msg import Float64
 from ride_comfort_ros.comfort import scales
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions
 from ride_comfort_ros.comfort.metrics import K_PRESETS
+from ride_comfort_ros.comfort.results import ComfortResult
 from ride_comfort_ros.comfort.sperling import VARIANTS as SPERLING_VARIANTS
 from ride_comfort_ros.comfort.weighting import WEIGHTING_NAMES
 from ride_comfort_ros.comfort.windows import WindowResult
 from ride_comfort_ros.io.bags import decode_imu_cdr
 from ride_comfort_ros.nodes.parameters import ParameterSpec, declare_parameters
 from ride_comfort_ros.nodes.runner import run_node
-from ride_comfort_ros.pipeline import ImuComfortPipeline, PipelineSettings
+from ride_comfort_ros.pipeline import MAX_ABS_ACCEL_MPS2, ImuComfortPipeline, PipelineSettings
 
 # Published values, each on comfort/<name>. Names may grow, never change.
 COMFORT_TOPICS = (
@@ -34,8 +38,8 @@ COMFORT_TOPICS = (
 
 
 # Counters that make the evaluator log a warning when they grow.
-PROBLEMS = ('non_finite', 'duplicates', 'out_of_order', 'gaps', 'breaks', 'rate_changes',
-            'clipped', 'undecodable')
+PROBLEMS = ('non_finite', 'implausible', 'refused_blocks', 'duplicates', 'out_of_order',
+            'gaps', 'breaks', 'rate_changes', 'clipped', 'undecodable')
 
 
 def window_values(result: WindowResult) -> dict[str, float | None]:
@@ -80,6 +84,9 @@ PARAMETERS = [
     ParameterSpec('nominal_rate_hz', 0.0,
                   'Sample rate if known; 0 estimates it from the header stamps', 'Hz',
                   0.0, 100000.0),
+    ParameterSpec('max_abs_accel_mps2', MAX_ABS_ACCEL_MPS2,
+                  'Largest plausible acceleration magnitude; a sample beyond it is dropped '
+                  'before any filter and counted (implausible)', 'm/s^2', 1.0, 1.0e9),
     ParameterSpec('max_fill_s', 0.25,
                   'Longest gap filled by interpolation; longer gaps restart the filters', 's',
                   0.0, 10.0),
@@ -132,7 +139,8 @@ class ComfortEvaluator(Node):
         return PipelineSettings(
             window_s=values['window_s'], hop_s=values['hop_s'], options=options,
             nominal_rate_hz=values['nominal_rate_hz'] or None,
-            max_fill_s=values['max_fill_s'], keep_record=values['keep_record'])
+            max_fill_s=values['max_fill_s'], keep_record=values['keep_record'],
+            max_abs_accel_mps2=values['max_abs_accel_mps2'])
 
     def _reject_changes(self, parameters) -> SetParametersResult:
         # The pipeline is built once; a change would silently mix two configurations.
@@ -208,13 +216,14 @@ class ComfortEvaluator(Node):
                 self.comfort_publishers[name].publish(Float64(data=float(value)))
         self.diagnostics_publisher.publish(self.diagnostics(result))
 
-    def whole_record_result(self) -> dict:
-        """Offline evaluation of every sample received (needs ``keep_record``)."""
+    def whole_record_result(self) -> ComfortResult:
+        """Offline evaluation of every sample received (needs ``keep_record``): the longest
+        segment, at its own rate, with the node's own counters in ``stream``."""
         self.flush()
         result = self.pipeline.whole_record_result()
-        result['stream']['wrong_frame'] = self.wrong_frame
-        result['stream']['undecodable'] = self.undecodable
-        return result
+        stream = {**result.stream, 'wrong_frame': self.wrong_frame,
+                  'undecodable': self.undecodable}
+        return replace(result, stream=MappingProxyType(stream))
 
     def destroy_node(self) -> None:
         # The kept record's temporary file goes with the node, not at garbage collection.
@@ -226,8 +235,9 @@ class ComfortEvaluator(Node):
         status = DiagnosticStatus()
         status.name = f'{self.get_name()}: {self.subscription.topic_name}'
         status.hardware_id = self.frame_id or ''
-        problems = (counters['dropped'] + self.wrong_frame + counters['breaks']
-                    + counters['clipped'] + self.wrong_type_publishers + self.undecodable)
+        problems = (counters['dropped'] + counters['refused_blocks'] + self.wrong_frame
+                    + counters['breaks'] + counters['clipped'] + self.wrong_type_publishers
+                    + self.undecodable)
         status.level = DiagnosticStatus.OK if problems == 0 else DiagnosticStatus.WARN
         labels = [] if result is None else list(window_labels(result).items())
         status.message = '; '.join(f'{key}: {value}' for key, value in labels) or 'running'
