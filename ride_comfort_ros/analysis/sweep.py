@@ -6,6 +6,8 @@ vehicle the linear critical (hunting) speed is given beside the curves: above it
 model has no steady response and its comfort values mean nothing.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ride_comfort_ros.analysis.errors import AnalysisError
@@ -26,25 +28,30 @@ def speed_grid_kmh(start_kmh: float, stop_kmh: float, step_kmh: float) -> np.nda
     return start_kmh + step_kmh * np.arange(count)
 
 
-def sweep(model, profile, speeds_kmh, *, options=None) -> dict:
-    """``analyze`` of ``model`` on ``profile`` at every speed of ``speeds_kmh`` (km/h).
+@dataclass(frozen=True)
+class SpeedSweep:
+    """Frequency-domain comfort of one vehicle on one profile at several speeds.
 
-    Returns
-    -------
-    dict
-        ``vehicle``, ``profile``, ``speeds_kmh``, ``results`` (one ``analyze`` result per
-        speed) and ``critical_speed_kmh`` (rail vehicles; None for road vehicles or when the
-        model does not hunt below 540 km/h).
+    ``results`` holds one :class:`~ride_comfort_ros.analysis.frequency.FrequencyAnalysis` per
+    speed of ``speeds_kmh``; ``critical_speed_kmh`` is the linear hunting speed of a rail
+    vehicle (None for a road vehicle, or when the model does not hunt below 540 km/h).
     """
+
+    vehicle: str
+    profile: str
+    speeds_kmh: tuple[float, ...]
+    results: tuple
+    critical_speed_kmh: float | None
+
+
+def sweep(model, profile, speeds_kmh, *, options=None) -> SpeedSweep:
+    """``analyze`` of ``model`` on ``profile`` at every speed of ``speeds_kmh`` (km/h)."""
     from ride_comfort_ros.vehicles.modal import critical_speed
 
-    results = [analyze(model, speed_mps=mps_from_kmh(v), profile=profile, options=options)
-               for v in speeds_kmh]
+    results = tuple(analyze(model, speed_mps=mps_from_kmh(v), profile=profile, options=options)
+                    for v in speeds_kmh)
     critical = critical_speed(model) if model.kind == 'rail' else None
-    return {
-        'vehicle': model.name,
-        'profile': getattr(profile, 'name', str(profile)),
-        'speeds_kmh': [float(v) for v in speeds_kmh],
-        'results': results,
-        'critical_speed_kmh': None if critical is None else kmh_from_mps(critical),
-    }
+    return SpeedSweep(
+        vehicle=model.name, profile=getattr(profile, 'name', str(profile)),
+        speeds_kmh=tuple(float(v) for v in speeds_kmh), results=results,
+        critical_speed_kmh=None if critical is None else kmh_from_mps(critical))

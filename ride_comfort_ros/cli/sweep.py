@@ -55,27 +55,27 @@ def parse_speeds(text: str):
         raise UsageError(f'--speeds {text}: {error}') from None
 
 
-def format_table(result: dict, point: str | None = None) -> str:
+def format_table(result, point: str | None = None) -> str:
     """One line per speed and point: a_w x y z, a_v (m/s²), Wz vertical and lateral."""
-    lines = [f"{result['vehicle']} on {result['profile']}, frequency domain", '',
+    lines = [f'{result.vehicle} on {result.profile}, frequency domain', '',
              f"{'km/h':>6}  {'point':<16} {'a_w x':>7} {'a_w y':>7} {'a_w z':>7} {'a_v':>7}"
              f"  {'Wz v':>5} {'Wz l':>5}"]
-    for speed, analysis in zip(result['speeds_kmh'], result['results'], strict=True):
-        for name, values in analysis['points'].items():
+    for speed, analysis in zip(result.speeds_kmh, result.results, strict=True):
+        for name, values in analysis.points.items():
             if point is not None and name != point:
                 continue
-            iso, sperling = values['iso2631'], values['sperling']
-            lines.append(f"{speed:>6.1f}  {name:<16} "
-                         + ' '.join(f"{iso[axis]['aw']:>7.3f}" for axis in 'xyz')
-                         + f" {iso['av']:>7.3f}  {sperling['vertical']:>5.2f} "
-                         f"{sperling['lateral']:>5.2f}")
+            iso, sperling = values.iso2631, values.sperling
+            lines.append(f'{speed:>6.1f}  {name:<16} '
+                         + ' '.join(f'{iso.axis(axis).aw:>7.3f}' for axis in 'xyz')
+                         + f' {iso.av:>7.3f}  {sperling.vertical:>5.2f} '
+                         f'{sperling.lateral:>5.2f}')
     lines.append('')
     lines.append('a_w and a_v in m/s² (x, y: Wd; z: Wk; a_v seated comfort)')
-    critical = result['critical_speed_kmh']
+    critical = result.critical_speed_kmh
     if critical is not None:
         lines.append(f'linear critical (hunting) speed: {critical:.1f} km/h'
                      + ('; values above it are not a steady ride'
-                        if critical < max(result['speeds_kmh']) else ''))
+                        if critical < max(result.speeds_kmh) else ''))
     return '\n'.join(lines)
 
 

@@ -275,17 +275,17 @@ def plot_fd_vs_td(frequency_domain, time_domain, path, *, mode_frequencies_hz=()
     return _save(figure, path)
 
 
-def plot_speed_sweep(sweep_result: dict, path, *, point: str | None = None) -> Path:
+def plot_speed_sweep(sweep_result, path, *, point: str | None = None) -> Path:
     """a_v and Sperling Wz of one point against speed, over the comfort scales.
 
     Left: a_v (m/s²) with the ISO 2631-1 Annex C boundaries; right: Wz vertical and lateral
     with the Sperling ride-comfort scale; a rail vehicle's hunting speed as a vertical line.
     """
-    results = sweep_result['results']
-    point = point or results[0]['point']
-    speeds = np.asarray(sweep_result['speeds_kmh'])
-    av = np.array([r['points'][point]['iso2631']['av'] for r in results], dtype=float)
-    wz = {direction: np.array([r['points'][point]['sperling'][direction] for r in results],
+    results = sweep_result.results
+    point = point or results[0].point
+    speeds = np.asarray(sweep_result.speeds_kmh)
+    av = np.array([r.points[point].iso2631.av for r in results], dtype=float)
+    wz = {direction: np.array([getattr(r.points[point].sperling, direction) for r in results],
                               dtype=float)
           for direction in ('vertical', 'lateral')}
     figure = _new_figure(11.0, 4.2)
@@ -297,7 +297,7 @@ def plot_speed_sweep(sweep_result: dict, path, *, point: str | None = None) -> P
             left.annotate(label, (speeds[0], value), fontsize=6, color='0.4',
                           xytext=(2, 1), textcoords='offset points')
     left.set(xlabel='speed (km/h)', ylabel='a_v (m/s²), ISO 2631-1 comfort',
-             title=f"{sweep_result['vehicle']} on {sweep_result['profile']}: {point}",
+             title=f'{sweep_result.vehicle} on {sweep_result.profile}: {point}',
              ylim=(0.0, max(0.4, 1.2 * np.nanmax(av))))
     for direction, colour in (('vertical', 'tab:green'), ('lateral', 'tab:orange')):
         right.plot(speeds, wz[direction], 'o-', color=colour, label=f'Wz {direction}')
@@ -307,7 +307,7 @@ def plot_speed_sweep(sweep_result: dict, path, *, point: str | None = None) -> P
                        textcoords='offset points')
     right.set(xlabel='speed (km/h)', ylabel='Sperling Wz, ride comfort scale',
               ylim=(0.0, max(4.5, 1.1 * np.nanmax([wz['vertical'], wz['lateral']]))))
-    critical = sweep_result.get('critical_speed_kmh')
+    critical = sweep_result.critical_speed_kmh
     for panel in (left, right):
         if critical is not None and critical <= 1.5 * speeds.max():
             panel.axvline(critical, color='tab:red', linestyle='--',
