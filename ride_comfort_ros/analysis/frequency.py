@@ -202,10 +202,14 @@ def analyze(model, *, speed_mps: float, profile, f_hz=None, options=None) -> dic
     if isinstance(profile, str):
         profile = load_profile(profile)
 
+    from ride_comfort_ros.analysis.speed import check_speed_representable
+
     speed = float(speed_mps)
     if not np.isfinite(speed) or speed <= 0.0:
         raise AnalysisError(f'speed_mps: expected a positive speed, got {speed_mps!r}')
     f = default_frequencies() if f_hz is None else _frequencies(f_hz)
+    check_speed_representable(model, profile, speed, f_min_hz=float(f.min()),
+                              f_max_hz=float(f.max()))
     input_csd = cross_spectral_matrix(profile, model.contacts, speed_mps=speed, f_hz=f)
     spectra = acceleration_psd(model, speed_mps=speed, f_hz=f, input_csd=input_csd)
     points = {}

@@ -17,7 +17,15 @@ from rcl_interfaces.msg import (
 
 
 class ParameterValueError(ValueError):
-    """A node parameter outside its documented range or set of choices."""
+    """A node parameter outside its documented range or set of choices.
+
+    ``parameter`` is the parameter's name (a command that sets it from an option can say
+    which option).
+    """
+
+    def __init__(self, message: str, parameter: str = ''):
+        super().__init__(message)
+        self.parameter = parameter
 
 
 @dataclass(frozen=True)
@@ -59,18 +67,21 @@ class ParameterSpec:
         """Raise :class:`ParameterValueError` when ``value`` is not allowed."""
         if self.choices and value not in self.choices:
             raise ParameterValueError(
-                f'parameter {self.name!r} must be one of {list(self.choices)}, got {value!r}')
+                f'parameter {self.name!r} must be one of {list(self.choices)}, got {value!r}',
+                self.name)
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             if value != value:  # NaN
-                raise ParameterValueError(f'parameter {self.name!r} must be a number, got NaN')
+                raise ParameterValueError(f'parameter {self.name!r} must be a number, got NaN',
+                                          self.name)
+            unit = f' {self.unit}' if self.unit else ''
             if self.minimum is not None and value < self.minimum:
                 raise ParameterValueError(
-                    f'parameter {self.name!r} must be >= {self.minimum} {self.unit}, '
-                    f'got {value}'.rstrip())
+                    f'parameter {self.name!r} must be >= {self.minimum}{unit}, got {value}',
+                    self.name)
             if self.maximum is not None and value > self.maximum:
                 raise ParameterValueError(
-                    f'parameter {self.name!r} must be <= {self.maximum} {self.unit}, '
-                    f'got {value}'.rstrip())
+                    f'parameter {self.name!r} must be <= {self.maximum}{unit}, got {value}',
+                    self.name)
 
 
 def declare_parameters(node, specs: list[ParameterSpec]) -> dict[str, object]:

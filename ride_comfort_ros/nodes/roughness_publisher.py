@@ -23,6 +23,7 @@ from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
+from ride_comfort_ros.analysis.speed import check_speed_representable
 from ride_comfort_ros.nodes.messages import RoughnessChunk, roughness_chunk_to_message
 from ride_comfort_ros.nodes.parameters import ParameterSpec, declare_parameters, validate_change
 from ride_comfort_ros.nodes.runner import run_node
@@ -65,6 +66,10 @@ class RoughnessPublisher(Node):
         self.vehicle = load_vehicle(self.values['vehicle'])
         profile_name = self.values['profile'] or self.vehicle.default_profile
         self.profile = load_profile(profile_name)
+        # A speed at which the model is unstable or the band misses every frequency of
+        # interest is refused, as by analyze and report (SpeedNotRepresentableError).
+        check_speed_representable(self.vehicle, self.profile, self.values['speed_mps'],
+                                  allow_zero=True)
         self.sample_rate_hz = self.values['sample_rate_hz']
         self.chunk_samples = max(2, round(self.values['chunk_duration_s'] * self.sample_rate_hz))
         self.generator = RoughnessGenerator(
@@ -150,6 +155,8 @@ class RoughnessPublisher(Node):
             if result.successful and parameter.name == 'speed_mps':
                 try:  # the profile's band must stay below the Nyquist frequency
                     check_sample_rate(self.profile, self.sample_rate_hz, parameter.value)
+                    check_speed_representable(self.vehicle, self.profile, parameter.value,
+                                              allow_zero=True)
                 except ValueError as error:
                     result = SetParametersResult(successful=False, reason=str(error))
         return result

@@ -1,31 +1,82 @@
 """Console-script entry of every node: the Jazzy spin-and-shutdown pattern, with clear errors.
 
-A node that cannot start (an unknown vehicle, a parameter out of range) prints one line and
-exits with status 2 instead of a traceback; Ctrl-C and an external shutdown end it cleanly.
+A node that cannot start (an unknown vehicle, a parameter out of range, a malformed
+``--ros-args`` argument or a missing ``--params-file``) prints one line and exits with status 2
+instead of a traceback; Ctrl-C and an external shutdown end it cleanly.
 """
 
+from contextlib import contextmanager
+import os
+import re
 import sys
+import tempfile
 
 import rclpy
-from rclpy.exceptions import ParameterException
+from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
 
 EXIT_BAD_CONFIGURATION = 2
 
 
 SPIN_STEP_S = 0.1  # how often the loop looks whether the context was shut down
 
+# rcl appends where in its C sources an error was raised ("..., at /src/rcl/arguments.c:352"),
+# and "Error: error not set" when it has no detail: neither helps a user.
+_RCL_SOURCE_LOCATION = re.compile(r',? at [^,]*\.c:\d+')
+_RCL_NO_DETAIL = re.compile(r'\.? Error: error not set')
+
+
+def ros_arguments_message(error: Exception) -> str:
+    """One line saying which ``--ros-args`` argument rcl could not use, from its exception."""
+    if isinstance(error, rclpy_implementation.UnknownROSArgsError):
+        return f'unknown ROS arguments {error}'
+    text = _RCL_NO_DETAIL.sub('', _RCL_SOURCE_LOCATION.sub('', str(error)))
+    text = text.replace('failed to initialize rcl: ', '')
+    return 'invalid ROS arguments: ' + ' '.join(text.split())
+
+
+@contextmanager
+def _stderr_kept_back_on_failure():
+    """Hold back what is written to file descriptor 2 inside the block; pass it on only if
+    the block succeeds. rcl logs its own "Failed to parse global arguments" line before
+    rclpy raises, which would make the promised one-line error two."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as held:
+        os.dup2(held.fileno(), 2)
+        try:
+            yield
+        except BaseException:
+            os.dup2(saved, 2)
+            raise
+        else:
+            os.dup2(saved, 2)
+            held.seek(0)
+            os.write(2, held.read())
+        finally:
+            os.close(saved)
+
 
 def run_node(node_class, args=None) -> int:
     """Create ``node_class()`` and spin it until shutdown; return the exit status.
 
-    The node runs on rclpy's EventsExecutor, in this (main) thread: it takes a message about
-    three times faster than the SingleThreadedExecutor, which rebuilds its wait set for every
-    message. It is spun step by step, because ``EventsExecutor.spin()`` of this rclpy
-    delivered nothing in our measurements (bench/evaluator.py).
+    The status is 0, :data:`EXIT_BAD_CONFIGURATION` when the node cannot start, or the node's
+    own ``exit_status`` attribute when it sets one (a node that gave up, e.g. on a lost
+    consumer). The node runs on rclpy's EventsExecutor, in this (main) thread: it takes a
+    message about three times faster than the SingleThreadedExecutor, which rebuilds its wait
+    set for every message. It is spun step by step, because ``EventsExecutor.spin()`` of this
+    rclpy delivered nothing in our measurements (bench/evaluator.py).
     """
-    rclpy.init(args=args)
+    try:
+        with _stderr_kept_back_on_failure():
+            rclpy.init(args=args)
+    except (rclpy_implementation.RCLError, rclpy_implementation.UnknownROSArgsError) as error:
+        # The arguments are parsed here: '-p bag:=', '--params-file /missing.yaml', ...
+        print(f'{node_class.__name__}: cannot start: {ros_arguments_message(error)}',
+              file=sys.stderr)
+        return EXIT_BAD_CONFIGURATION
     node = None
     executor = None
     try:
@@ -36,8 +87,9 @@ def run_node(node_class, args=None) -> int:
             executor.spin_once(timeout_sec=SPIN_STEP_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except (ValueError, FileNotFoundError, ParameterException) as error:
-        # ParameterException: a value outside a declared range or of the wrong type.
+    except (ValueError, FileNotFoundError, ParameterException, NameValidationException) as error:
+        # ParameterException: a value outside a declared range or of the wrong type;
+        # NameValidationException: a remapped name or namespace that is not a ROS name.
         print(f'{node_class.__name__}: cannot start: {error}', file=sys.stderr)
         return EXIT_BAD_CONFIGURATION
     finally:
@@ -46,4 +98,4 @@ def run_node(node_class, args=None) -> int:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return int(getattr(node, 'exit_status', 0) or 0)

@@ -42,6 +42,9 @@ DEFAULT_PSD_SEGMENT_S = 10.0     # Δf = 0.1 Hz: resolves car body modes (~1 Hz)
 DEFAULT_SPERLING_WINDOW_S = sperling.DEFAULT_WINDOW_S  # 5 s, Δf = 0.2 Hz (sperling module)
 DEFAULT_SIMULATION_RATE_HZ = 200.0  # the ROS graph's default rate (nodes.graph)
 SIMULATION_RATE_STEP_HZ = 50.0
+# The highest rate of a simulated ride: the roughness publisher's limit. A minute at this rate
+# is 1.2 million samples per channel; far faster rides would take minutes and gigabytes.
+MAX_SIMULATION_RATE_HZ = 20000.0
 WEIGHTING_TOLERANCE = 0.02   # ISO 8041-1 class-1-like magnitude tolerance used as the bar
 WEIGHTING_CHECK_BAND_HZ = (0.5, 80.0)
 
@@ -367,11 +370,20 @@ def frequency_domain_psd(model, *, speed_mps: float, profile, point: str, f_hz=N
 
 def simulation_rate_hz(profile, speed_mps: float,
                        preferred_hz: float = DEFAULT_SIMULATION_RATE_HZ) -> float:
-    """``preferred_hz``, or the next multiple of 50 Hz at least 2.5 n_max V (no aliasing)."""
+    """``preferred_hz``, or the next multiple of 50 Hz at least 2.5 n_max V (no aliasing);
+    ReportInputError above :data:`MAX_SIMULATION_RATE_HZ`."""
     needed = 2.5 * profile.band[1] * speed_mps
     if preferred_hz >= needed:
         return float(preferred_hz)
-    return float(np.ceil(needed / SIMULATION_RATE_STEP_HZ) * SIMULATION_RATE_STEP_HZ)
+    rate = float(np.ceil(needed / SIMULATION_RATE_STEP_HZ) * SIMULATION_RATE_STEP_HZ)
+    if rate > MAX_SIMULATION_RATE_HZ:
+        fastest_kmh = kmh_from_mps(MAX_SIMULATION_RATE_HZ / (2.5 * profile.band[1]))
+        raise ReportInputError(
+            f'a simulated ride at {kmh_from_mps(speed_mps):.4g} km/h on profile '
+            f'{profile.name!r} needs {rate:.4g} Hz (2.5 n_max V, so that nothing aliases), '
+            f'above the {MAX_SIMULATION_RATE_HZ:g} Hz limit of a simulation; use a speed up '
+            f'to {fastest_kmh:.4g} km/h')
+    return rate
 
 
 def simulate_point(model, *, speed_mps: float, profile, point: str, duration_s: float,
@@ -448,8 +460,14 @@ def build_vehicle_report(model, *, speed_mps: float, profile, duration_s: float,
     if not (np.isfinite(duration_s) and duration_s >= DEFAULT_SPERLING_WINDOW_S):
         raise ReportInputError(f'duration must be at least {DEFAULT_SPERLING_WINDOW_S:g} s '
                                f'(one Sperling window), got {duration_s!r}')
+    from ride_comfort_ros.analysis.errors import AnalysisError
+    from ride_comfort_ros.analysis.speed import check_speed_representable
     from ride_comfort_ros.comfort.evaluate import evaluate_spectra
 
+    try:  # before any work: an unrepresentable speed would only give zeros or garbage
+        check_speed_representable(model, profile, speed_mps)
+    except AnalysisError as error:
+        raise ReportInputError(str(error)) from None
     rate = simulation_rate_hz(profile, speed_mps, sample_rate_hz)
     accel = simulate_point(model, speed_mps=speed_mps, profile=profile, point=point,
                            duration_s=duration_s, sample_rate_hz=rate, seed=seed)

@@ -76,6 +76,10 @@ def test_analyze_table_marks_the_default_point(capsys):
     ['modes', '--vehicle', 'icf_coach', '--set', 'parameters.nothing=1'],
     ['modes', '--vehicle', 'icf_coach', '--set', 'no_equals_sign'],
     ['analyze', '--vehicle', 'icf_coach', '--speed', '100', '--profile', 'no_such_profile'],
+    # issue 14 item 3: printed 0.000 everywhere with rc 0 (the band lies above 100 Hz)
+    ['analyze', '--vehicle', 'four_wheeler', '--speed', '1e6'],
+    # above the coach's hunting speed (255 km/h) the linear model is unstable
+    ['analyze', '--vehicle', 'icf_coach', '--speed', '300'],
 ])
 def test_user_errors_are_usage_errors(argv, capsys):
     with pytest.raises(UsageError):

@@ -106,6 +106,11 @@ def test_a_non_empty_output_directory_needs_force(csv_file, tmp_path):
     (['--vehicle', 'four_wheeler', '--speed', '-5'], 'positive speed'),
     (['--vehicle', 'four_wheeler', '--speed', '40', '--duration', '2'], 'at least 5 s'),
     (['--vehicle', 'four_wheeler', '--speed', '40', '--point', 'roof'], 'driver_seat'),
+    # issue 14 item 3: ran 100 s to 2.5 GB (a 2 MHz simulation of a band far above 100 Hz)
+    (['--vehicle', 'four_wheeler', '--speed', '1e6'], 'wholly above the 100 Hz top'),
+    # within the analysis band, but the simulation would need 23.6 kHz
+    (['--vehicle', 'four_wheeler', '--speed', '12000'], 'above the 20000 Hz limit'),
+    (['--vehicle', 'icf_coach', '--speed', '300'], 'unstable'),
 ])
 def test_user_errors_are_one_clear_line(argv, message, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)

@@ -1,0 +1,84 @@
+"""Which speeds a ride computation can represent: one check for every command and node.
+
+A result is refused, rather than computed, at a speed where
+
+- the vehicle's linear model is unstable (a rail vehicle above its linear critical, hunting,
+  speed): it has no stationary response, so neither the spectra nor a simulated ride mean
+  anything (the simulation grows without bound);
+- the roughness profile's wavenumber band, met at that speed (``f = n V``), lies wholly
+  outside the analysis frequencies (0.1 to 100 Hz by default): the input is zero on every
+  frequency evaluated, and every comfort value would be an exact, meaningless 0.
+
+A band that only partly overlaps is accepted: what lies above 100 Hz is also removed by the
+ISO 2631-1 band limiting, and below 0.1 Hz no weighting counts.
+"""
+
+import numpy as np
+
+from ride_comfort_ros.analysis.errors import AnalysisError
+from ride_comfort_ros.analysis.frequency import DEFAULT_F_MAX_HZ, DEFAULT_F_MIN_HZ
+from ride_comfort_ros.roughness.units import kmh_from_mps
+from ride_comfort_ros.roughness.validation import check_speed
+
+
+class SpeedNotRepresentableError(AnalysisError):
+    """A speed at which the model, the profile's band or the frequency grid has no result."""
+
+
+def check_speed_representable(model, profile, speed_mps, *,
+                              f_min_hz: float = DEFAULT_F_MIN_HZ,
+                              f_max_hz: float = DEFAULT_F_MAX_HZ,
+                              allow_zero: bool = False) -> float:
+    """Return ``speed_mps`` as float (m/s), or raise :class:`SpeedNotRepresentableError`.
+
+    Parameters
+    ----------
+    model : VehicleModel
+    profile : Profile
+    speed_mps : float
+        Vehicle speed, m/s.
+    f_min_hz, f_max_hz : float, optional
+        The frequencies the computation evaluates, Hz (default: the analysis grid).
+    allow_zero : bool, optional
+        Accept a standing vehicle (a simulated ride at 0 m/s has no input at all); the band
+        and the model are then not checked.
+    """
+    speed = check_speed(speed_mps, allow_zero=allow_zero)   # SpeedError for < 0 or NaN
+    if speed == 0.0:
+        return speed
+    _check_band_meets_frequencies(profile, speed, f_min_hz, f_max_hz)
+    _check_model_stable(model, speed)
+    return speed
+
+
+def _check_band_meets_frequencies(profile, speed: float, f_min_hz: float,
+                                  f_max_hz: float) -> None:
+    n_min, n_max = profile.band
+    f_low, f_high = n_min * speed, n_max * speed
+    if f_min_hz <= f_high and f_low <= f_max_hz:
+        return
+    side, bound = ('above', f'{f_max_hz:g} Hz top') if f_low > f_max_hz else (
+        'below', f'{f_min_hz:g} Hz bottom')
+    raise SpeedNotRepresentableError(
+        f'speed {kmh_from_mps(speed):.4g} km/h cannot be represented: the band of profile '
+        f'{profile.name!r} (wavelengths {1.0 / n_max:.3g} to {1.0 / n_min:.3g} m) lies at '
+        f'{f_low:.4g} to {f_high:.4g} Hz there, wholly {side} the {bound} of the analysed '
+        f'frequencies; use a speed from {kmh_from_mps(f_min_hz / n_max):.3g} to '
+        f'{kmh_from_mps(f_max_hz / n_min):.4g} km/h')
+
+
+def _check_model_stable(model, speed: float) -> None:
+    from ride_comfort_ros.vehicles.modal import critical_speed, least_damping_ratio
+
+    damping = least_damping_ratio(model, speed_mps=speed)
+    if damping >= 0.0:
+        return
+    critical = critical_speed(model)   # the scan of `modes` (1 to 150 m/s), same figure
+    if critical is None:
+        critical = critical_speed(model, np.linspace(speed / 100.0, speed, 200))
+    where = ('' if critical is None
+             else f' (its linear critical speed is {kmh_from_mps(critical):.1f} km/h)')
+    raise SpeedNotRepresentableError(
+        f'speed {kmh_from_mps(speed):.4g} km/h cannot be represented: the linear model of '
+        f'{model.name} is unstable there{where}, a mode has damping ratio {damping:.3g}, so '
+        'it has no stationary response')
