@@ -2,6 +2,7 @@
 
 import json
 import math
+import sys
 
 from ride_comfort_ros.cli import UsageError
 from ride_comfort_ros.cli.output import jsonable
@@ -30,24 +31,50 @@ def register(subparsers) -> None:
                         help="the evaluators' sliding window in s (default: %(default)s)")
     parser.add_argument('--visible', action='store_true',
                         help='let other ROS processes on this domain see the graph')
+    parser.add_argument('--namespace', metavar='NS',
+                        help='ROS namespace of the graph (default: a unique one, so that two '
+                             "rides never mix; '/' for none)")
     parser.add_argument('--record', metavar='OUT_DIR',
                         help='record the Imu and comfort topics to a new rosbag2 bag (MCAP)')
     parser.add_argument('--json', action='store_true', help='print one JSON object')
     parser.set_defaults(handler=run)
 
 
+# The option that sets each node parameter, for a one-line error that names it.
+OPTION_OF_PARAMETER = {'speed_mps': '--speed', 'sample_rate_hz': '--rate', 'seed': '--seed',
+                       'duration_s': '--duration', 'window_s': '--window', 'hop_s': '--window',
+                       'vehicle': '--vehicle', 'profile': '--profile'}
+EXIT_INVALID_RESULT = 1
+
+
 def run(args) -> int:
     # Import here: the other sub-commands must work without loading rclpy.
-    from ride_comfort_ros.nodes.graph import SimulatedRide, SimulationSettings
+    from ride_comfort_ros.nodes.graph import (
+        GraphIntegrityError,
+        SimulatedRide,
+        SimulationSettings,
+    )
+    from ride_comfort_ros.nodes.parameters import ParameterValueError
 
     if not math.isfinite(args.speed) or args.speed < 0:
         raise UsageError(f'--speed must be a finite speed >= 0 km/h, got {args.speed}')
-    settings = SimulationSettings(
-        vehicle=args.vehicle, speed_mps=mps_from_kmh(args.speed), duration_s=args.duration,
-        profile=args.profile, sample_rate_hz=args.rate, seed=args.seed, window_s=args.window,
-        hop_s=min(1.0, args.window), visible=args.visible, record_dir=args.record)
-    with SimulatedRide(settings) as ride:
-        result = ride.run()
+    try:
+        settings = SimulationSettings(
+            vehicle=args.vehicle, speed_mps=mps_from_kmh(args.speed), duration_s=args.duration,
+            profile=args.profile, sample_rate_hz=args.rate, seed=args.seed,
+            window_s=args.window, hop_s=min(1.0, args.window), visible=args.visible,
+            record_dir=args.record, namespace=args.namespace)
+    except ParameterValueError as error:
+        option = OPTION_OF_PARAMETER.get(error.parameter)
+        if error.parameter == 'speed_mps':  # the user gave km/h
+            error = f'{error} m/s, i.e. {args.speed:g} km/h'
+        raise UsageError(f'{option}: {error}' if option else str(error)) from None
+    try:
+        with SimulatedRide(settings) as ride:
+            result = ride.run()
+    except GraphIntegrityError as error:
+        print(f'ride-comfort simulate: error: {error}', file=sys.stderr)
+        return EXIT_INVALID_RESULT
     result['frequency_domain'] = frequency_domain_reference(ride.dynamics.vehicle, result)
     if args.json:
         print(json.dumps(jsonable(result), indent=2))

@@ -4,11 +4,17 @@ roughness_publisher → vehicle_dynamics → one comfort_evaluator per measureme
 node classes that run as separate processes. The roughness publisher is paced by hand: the next
 chunk is published only when every Imu of the previous one has been evaluated, so nothing is
 ever dropped and the result does not depend on the machine's speed.
+
+Each ride's graph lives under a namespace of its own (``/ride_<pid>_<random>`` unless one is
+given), so two rides on one ROS domain (``visible``) never exchange messages. A ride that saw
+another publisher on its input topics, or whose nodes did not see exactly the samples it
+published, raises :class:`GraphIntegrityError` instead of returning a result.
 """
 
 from contextlib import contextmanager
 from dataclasses import dataclass
 import os
+import secrets
 import time
 
 import rclpy
@@ -16,7 +22,9 @@ from rclpy.context import Context
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 
+from ride_comfort_ros.nodes import comfort_evaluator, roughness_publisher
 from ride_comfort_ros.nodes.comfort_evaluator import ComfortEvaluator
+from ride_comfort_ros.nodes.parameters import ParameterSpec
 from ride_comfort_ros.nodes.recorder import BagRecorder
 from ride_comfort_ros.nodes.roughness_publisher import RoughnessPublisher
 from ride_comfort_ros.nodes.vehicle_dynamics import VehicleDynamics
@@ -25,8 +33,20 @@ from ride_comfort_ros.roughness.units import kmh_from_mps, mps_from_kmh
 STALL_TIMEOUT_S = 20.0  # wall time without progress before the run is declared stuck
 
 
+FOREIGN_CHECK_PERIOD_S = 0.5  # wall time between two looks for other publishers
+
+
 class GraphStalledError(RuntimeError):
     """Messages stopped flowing through the graph (lost, or a node failed)."""
+
+
+class GraphIntegrityError(RuntimeError):
+    """The graph's nodes saw messages it did not publish, or missed some it did."""
+
+
+def unique_namespace() -> str:
+    """A namespace no other ride on the domain has: this process's id and 32 random bits."""
+    return f'/ride_{os.getpid()}_{secrets.token_hex(4)}'
 
 
 @dataclass(frozen=True)
@@ -45,6 +65,7 @@ class SimulationSettings:
     visible: bool = False
     record_dir: str | None = None
     record_storage: str = 'mcap'
+    namespace: str | None = None  # None: a unique one (unique_namespace); '/': none
 
     def __post_init__(self):
         checks = [('speed_mps', self.speed_mps >= 0.0, '>= 0 m/s'),
@@ -55,6 +76,30 @@ class SimulationSettings:
         for name, valid, expected in checks:
             if not valid:  # also catches NaN, which fails every comparison
                 raise ValueError(f'{name} must be {expected}, got {getattr(self, name)}')
+        # The nodes' own ranges, checked here so that a bad value is a one-line ValueError
+        # (ParameterValueError, naming the parameter) and not rclpy's exception from inside
+        # the node's constructor.
+        for specs, values in ((roughness_publisher.PARAMETERS, self.roughness_parameters()),
+                              (comfort_evaluator.PARAMETERS, self.evaluator_parameters())):
+            _check_parameters(specs, values)
+
+    def roughness_parameters(self) -> dict:
+        """The roughness publisher's parameters for this ride."""
+        return {'vehicle': self.vehicle, 'profile': self.profile,
+                'speed_mps': float(self.speed_mps), 'sample_rate_hz': float(self.sample_rate_hz),
+                'chunk_duration_s': float(self.chunk_duration_s), 'pacing': 'manual',
+                'duration_s': float(self.duration_s), 'seed': int(self.seed)}
+
+    def evaluator_parameters(self) -> dict:
+        """Every evaluator's parameters for this ride."""
+        return {'window_s': float(self.window_s), 'hop_s': float(self.hop_s), 'reliable': True,
+                'keep_record': True, 'nominal_rate_hz': float(self.sample_rate_hz)}
+
+
+def _check_parameters(specs: list[ParameterSpec], values: dict) -> None:
+    by_name = {spec.name: spec for spec in specs}
+    for name, value in values.items():
+        by_name[name].check(value)
 
 
 @contextmanager
@@ -96,40 +141,69 @@ class SimulatedRide:
 
     def _build(self) -> None:
         s = self.settings
-        common = {'context': self.context}
-        self.roughness = RoughnessPublisher(parameter_overrides=_parameters(
-            vehicle=s.vehicle, profile=s.profile, speed_mps=float(s.speed_mps),
-            sample_rate_hz=float(s.sample_rate_hz), chunk_duration_s=float(s.chunk_duration_s),
-            pacing='manual', duration_s=float(s.duration_s), seed=int(s.seed)), **common)
+        self.namespace = unique_namespace() if s.namespace is None else s.namespace
+        ns = self.namespace.rstrip('/')  # '' for the root namespace
+        common = {'context': self.context, 'namespace': ns or '/'}
+        self.roughness = RoughnessPublisher(
+            parameter_overrides=_parameters(**s.roughness_parameters()), **common)
         self.dynamics = VehicleDynamics(
             parameter_overrides=_parameters(vehicle=s.vehicle), **common)
         vehicle = self.dynamics.vehicle
         self.evaluators = {}
         for point in vehicle.points:
             topic = self.dynamics.imu_topic(point.name)
-            remaps = ['--ros-args', '-r', f'imu:=/{topic}']
+            namespace = ns or '/'
             if point.name != vehicle.default_point:
-                remaps += ['-r', f'__ns:=/{point.name}']
+                namespace = f'{ns}/{point.name}'
             self.evaluators[point.name] = ComfortEvaluator(
-                cli_args=remaps, parameter_overrides=_parameters(
-                    window_s=float(s.window_s), hop_s=float(s.hop_s), reliable=True,
-                    keep_record=True, nominal_rate_hz=float(s.sample_rate_hz)), **common)
+                cli_args=['--ros-args', '-r', f'imu:={ns}/{topic}'],
+                parameter_overrides=_parameters(**s.evaluator_parameters()),
+                context=self.context, namespace=namespace)
+        self.input_topics = [self.roughness.publisher.topic_name,
+                             *(publisher.topic_name for _, publisher in
+                               self.dynamics.imu_publishers)]
+        self.foreign_publishers: dict[str, int] = {}
         self.recorder = None
         if s.record_dir:
+            # Recorded under the graph's own names (/imu, /comfort/aw_z), whatever the
+            # namespace: a bag of one ride looks like a bag of any other.
             self.recorder = BagRecorder(
                 s.record_dir, storage=s.record_storage,
-                imu_topics=[self._absolute(self.dynamics.imu_topic(p.name)) for p in
-                            vehicle.points],
+                imu_topics=[f'{ns}/{self.dynamics.imu_topic(p.name)}' for p in vehicle.points],
                 float64_topics=[publisher.topic_name for evaluator in self.evaluators.values()
                                 for publisher in evaluator.comfort_publishers.values()],
-                **common)
+                recorded_prefix=ns, **common)
         self.executor = EventsExecutor(context=self.context)
         for node in self._nodes():
             self.executor.add_node(node)
 
-    @staticmethod
-    def _absolute(topic: str) -> str:
-        return topic if topic.startswith('/') else '/' + topic
+    def _look_for_foreign_publishers(self) -> None:
+        """Note every publisher on the graph's input topics that is not the graph's own (each
+        topic has exactly one): another ride, a bag replay, a driver on the same names."""
+        for topic in self.input_topics:
+            foreign = self.dynamics.count_publishers(topic) - 1
+            if foreign > self.foreign_publishers.get(topic, 0):
+                self.foreign_publishers[topic] = foreign
+
+    def integrity_problems(self) -> list[str]:
+        """What makes this ride's result untrustworthy (empty: nothing)."""
+        self._look_for_foreign_publishers()
+        problems = [f'{count} foreign publisher(s) on {topic}'
+                    for topic, count in self.foreign_publishers.items()]
+        published = self.roughness.next_index
+        if self.dynamics.lost_samples:
+            problems.append(f'{self.dynamics.lost_samples} roughness samples lost')
+        if self.dynamics.rejected_chunks:
+            problems.append(f'{self.dynamics.rejected_chunks} roughness chunks rejected')
+        if self.dynamics.samples_done != published:
+            problems.append(f'vehicle_dynamics processed {self.dynamics.samples_done} '
+                            f'roughness samples, {published} were published')
+        for name, evaluator in self.evaluators.items():
+            if evaluator.received_messages != published:
+                problems.append(f'the evaluator of {name} received '
+                                f'{evaluator.received_messages} Imu messages, {published} '
+                                'were published')
+        return problems
 
     def _nodes(self) -> list:
         nodes = [self.roughness, self.dynamics, *self.evaluators.values()]
@@ -147,6 +221,9 @@ class SimulatedRide:
 
     def _wait_until_consumed(self) -> None:
         last_progress = time.monotonic()
+        if last_progress - getattr(self, '_foreign_checked', 0.0) > FOREIGN_CHECK_PERIOD_S:
+            self._foreign_checked = last_progress
+            self._look_for_foreign_publishers()
         seen = -1
         while not self._all_consumed():
             self.executor.spin_once(timeout_sec=0.05)
@@ -160,7 +237,10 @@ class SimulatedRide:
                     f'{self.roughness.next_index}')
 
     def run(self) -> dict:
-        """Simulate the whole ride; return the whole-ride result of every point."""
+        """Simulate the whole ride; return the whole-ride result of every point.
+
+        Raises :class:`GraphIntegrityError` if :meth:`integrity_problems` finds any.
+        """
         started = time.perf_counter()
         while self.roughness.publish_chunk():
             self._wait_until_consumed()
@@ -171,6 +251,12 @@ class SimulatedRide:
             while time.monotonic() < deadline:
                 self.executor.spin_once(timeout_sec=0.01)
         wall_s = time.perf_counter() - started
+        problems = self.integrity_problems()
+        if problems:
+            raise GraphIntegrityError(
+                f'result refused, the graph under {self.namespace} was disturbed: '
+                + '; '.join(problems) + ' (another graph or publisher on these topics? '
+                'give each ride its own namespace)')
         return self._result(wall_s)
 
     def _result(self, wall_s: float) -> dict:
@@ -186,7 +272,8 @@ class SimulatedRide:
             'realtime_factor': self.roughness.published_time_s / wall_s if wall_s else None,
             'points': points,
             'graph': {'lost_roughness_samples': self.dynamics.lost_samples,
-                      'rejected_roughness_chunks': self.dynamics.rejected_chunks},
+                      'rejected_roughness_chunks': self.dynamics.rejected_chunks,
+                      'namespace': self.namespace},
         })
         if self.recorder is not None:
             result['recorded'] = {'path': str(s.record_dir),

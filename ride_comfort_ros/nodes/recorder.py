@@ -41,13 +41,18 @@ class BagRecorder(Node):
     clock_from_stamps : bool
         Record Imu messages at their header stamp instead of the receive time (for a ride on
         simulated time, where the wall clock means nothing).
+    recorded_prefix : str
+        A namespace left out of the recorded topic names (``/ride_1/imu`` is recorded as
+        ``/imu`` with ``recorded_prefix='/ride_1'``).
     """
 
     def __init__(self, path, *, imu_topics, float64_topics=(), storage='mcap',
-                 clock_from_stamps=True, node_name='bag_recorder', **kwargs):
+                 clock_from_stamps=True, node_name='bag_recorder', recorded_prefix='',
+                 **kwargs):
         super().__init__(node_name, **kwargs)
-        topics = {**dict.fromkeys(imu_topics, IMU_TYPE),
-                  **dict.fromkeys(float64_topics, FLOAT64_TYPE)}
+        self.recorded_prefix = recorded_prefix.rstrip('/')
+        topics = {**dict.fromkeys(map(self.recorded_name, imu_topics), IMU_TYPE),
+                  **dict.fromkeys(map(self.recorded_name, float64_topics), FLOAT64_TYPE)}
         self.writer = ImuBagWriter(path, topics=topics, storage=storage)
         self.clock_from_stamps = clock_from_stamps
         self.latest_stamp_ns = 0
@@ -58,7 +63,16 @@ class BagRecorder(Node):
         for topic in float64_topics:
             self.create_subscription(Float64, topic, self._float64_writer(topic), qos, raw=True)
 
+    def recorded_name(self, topic: str) -> str:
+        """The bag's name of a subscribed topic: without ``recorded_prefix``."""
+        prefix = self.recorded_prefix
+        if prefix and topic.startswith(prefix + '/'):
+            return topic[len(prefix):]
+        return topic
+
     def _imu_writer(self, topic):
+        topic = self.recorded_name(topic)
+
         def write(raw: bytes) -> None:
             self.imu_received += 1
             stamp_ns = header_stamp_ns(raw)
@@ -68,6 +82,8 @@ class BagRecorder(Node):
         return write
 
     def _float64_writer(self, topic):
+        topic = self.recorded_name(topic)
+
         def write(raw: bytes) -> None:
             # A Float64 has no stamp: on simulated time it belongs to the newest Imu sample.
             receive_ns = self.latest_stamp_ns if self.clock_from_stamps else self._now_ns()

@@ -1,0 +1,33 @@
+"""``ride-comfort simulate`` refuses impossible arguments with one line and exit status 2, run
+as a user runs it (a subprocess): issue 14, items 3 and 8 (these were rclpy tracebacks, rc 1)."""
+
+from pathlib import Path
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.ros
+
+RIDE_COMFORT = Path(sys.executable).parent / 'ride-comfort'
+
+
+@pytest.mark.parametrize(('arguments', 'named'), [
+    (['--speed', '1e6'], '--speed'),
+    (['--rate', '1'], '--rate'),
+    (['--rate', '1e6'], '--rate'),
+    (['--seed', '-1'], '--seed'),
+    (['--window', '0.5'], '--window'),
+    (['--vehicle', 'icf_coach', '--speed', '300'], 'unstable'),
+])
+def test_an_impossible_argument_is_one_line_and_exit_status_2(arguments, named,
+                                                                ros_environment):
+    if not RIDE_COMFORT.exists():
+        pytest.skip(f'{RIDE_COMFORT} is not installed (pip install -e .)')
+    done = subprocess.run([str(RIDE_COMFORT), 'simulate', '--duration', '5', *arguments],
+                          env=ros_environment, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr
+    assert lines[0].startswith('ride-comfort simulate: error: ') and named in lines[0]
+    assert done.stdout == ''
