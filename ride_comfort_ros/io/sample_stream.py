@@ -305,7 +305,10 @@ class StampedSampleConditioner:
         self.counters.used += 1
         yield ('segment', first_stamp, self._pending_reason, [first_sample])
         for later_stamp, later_sample in pending[1:]:
-            yield from self._place_on_grid(later_stamp, later_sample)
+            if self._timing is None:  # a gap among them restarted the stream: collect anew
+                yield from self._collect_for_rate(later_stamp, later_sample)
+            else:
+                yield from self._place_on_grid(later_stamp, later_sample)
 
     def _place_on_grid(self, stamp: float, sample: np.ndarray):
         timing = self._timing

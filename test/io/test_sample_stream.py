@@ -150,3 +150,18 @@ def test_counting_clipped_samples_of_a_whole_record_agrees_with_the_stream():
     # The stream only knows the peak so far; on a record whose first top is already full
     # scale both count the same.
     assert count_clipped(values) == conditioner.counters.clipped > 0
+
+
+def test_a_second_long_gap_while_the_rate_is_estimated_again_restarts_again():
+    # 100 samples, a 1 s gap, 10 samples, another 1 s gap, 100 samples: the second gap falls
+    # among the samples collected to estimate the rate after the first. It crashed the
+    # evaluator ('NoneType' object has no attribute 'sample_rate_hz', issue 14 item 1's test).
+    stamps, values = uniform_stream(210)
+    stamps = stamps + np.where(np.arange(210) >= 100, 1.0, 0.0)
+    stamps = stamps + np.where(np.arange(210) >= 110, 1.0, 0.0)
+    conditioner = StampedSampleConditioner()
+    blocks = conditioner.push(stamps, values)
+    np.testing.assert_array_equal(concatenated(blocks), values)   # nothing filled or lost
+    assert conditioner.counters.breaks == 2 and conditioner.counters.used == 210
+    assert [block.t0_s for block in blocks if block.starts_segment] == [
+        stamps[0], stamps[100], stamps[110]]
