@@ -10,6 +10,10 @@ roughness_publisher:
     pacing: realtime            # realtime | consumer | manual
     realtime_factor: 1.0        # simulation seconds per wall second
     max_chunks_ahead: 4         # consumer pacing: chunks beyond the newest Imu on `progress`
+    wait_for_subscribers: 1     # roughness subscribers to wait for before the first chunk
+    wait_timeout_s: 10.0        # then start anyway, with a warning
+    resend_after_s: 1.0         # consumer pacing: resend unacknowledged chunks after this silence
+    consumer_timeout_s: 30.0    # consumer pacing: stop (exit status 1) after this silence
     duration_s: 0.0             # 0: run until stopped
     seed: 0                     # same seed, same track
     frame_id: base_link

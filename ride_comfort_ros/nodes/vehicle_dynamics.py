@@ -8,7 +8,10 @@ default point, ``imu/<point>`` for the others. Stamps are simulation time (the r
 stamps), ``frame_id`` is the point's name, orientation is unknown (REP-145).
 
 A lost roughness chunk is detected from the stamps: it is counted and logged, and the model
-continues from its state (the inputs jump, as they would after a lost sensor message).
+continues from its state (the inputs jump, as they would after a lost sensor message). A chunk
+received again (the publisher resends what the model has not acknowledged) is dropped and
+counted: integrating it twice would corrupt the state. Only chunks within the last
+``REPEAT_HORIZON_S`` of the ride count as repeats; an older index is a new ride and is taken.
 """
 
 import numpy as np
@@ -27,6 +30,8 @@ from ride_comfort_ros.nodes.parameters import ParameterSpec, declare_parameters
 from ride_comfort_ros.nodes.runner import run_node
 from ride_comfort_ros.vehicles import load_vehicle
 from ride_comfort_ros.vehicles.state_space import DiscreteSimulator
+
+REPEAT_HORIZON_S = 10.0  # far beyond any resend (a few chunks of 0.1 s)
 
 PARAMETERS = [
     ParameterSpec('vehicle', 'icf_coach', 'Built-in vehicle name or path of a vehicle YAML',
@@ -63,6 +68,7 @@ class VehicleDynamics(Node):
         self.expected_index: int | None = None
         self.lost_samples = 0
         self.rejected_chunks = 0
+        self.repeated_chunks = 0
         self.samples_done = 0
         self.rng = np.random.default_rng(self.values['noise_seed'])
         qos = QoSProfile(depth=self.values['imu_queue_depth'],
@@ -92,6 +98,12 @@ class VehicleDynamics(Node):
             self.rejected_chunks += 1
             self.get_logger().error(f'roughness chunk rejected: {error}')
             return
+        if self._is_repeat(chunk.first_index, chunk.sample_rate_hz):
+            self.repeated_chunks += 1
+            self.get_logger().info(
+                f'roughness: chunk from sample {chunk.first_index} received again, dropped '
+                f'({self.repeated_chunks} so far)', throttle_duration_sec=5.0)
+            return
         self._track_continuity(chunk.first_index, len(chunk))
         speed = float(chunk.speed_mps[0])  # the publisher changes speed between chunks
         self._prepare_simulator(chunk.sample_rate_hz, speed)
@@ -104,6 +116,11 @@ class VehicleDynamics(Node):
             raise MessageLayoutError(
                 f'contact channels {names} do not match {self.vehicle.name} '
                 f'({self.channel_names})')
+
+    def _is_repeat(self, first_index: int, sample_rate_hz: float) -> bool:
+        if self.expected_index is None or first_index >= self.expected_index:
+            return False
+        return first_index >= self.expected_index - REPEAT_HORIZON_S * sample_rate_hz
 
     def _track_continuity(self, first_index: int, count: int) -> None:
         if self.expected_index is not None and first_index != self.expected_index:

@@ -172,3 +172,51 @@ def test_consumer_pacing_stays_within_its_lead_of_the_vehicle_model(
     # is the model's output of the chunk before).
     assert worst_lead_s <= lead_limit_s + 0.1 + 1e-9
     assert dynamics.lost_samples == 0
+
+
+def test_a_chunk_received_again_is_dropped_not_integrated_twice(ros_context, graph, spin_until):
+    executor, add = graph
+    publisher = add(RoughnessPublisher(context=ros_context, parameter_overrides=overrides(
+        vehicle='four_wheeler', pacing='manual', speed_mps=10.0, sample_rate_hz=100.0,
+        chunk_duration_s=0.1)))
+    dynamics = add(VehicleDynamics(context=ros_context,
+                                   parameter_overrides=overrides(vehicle='four_wheeler')))
+    assert spin_until(executor, lambda: publisher.publisher.get_subscription_count() > 0, 5.0)
+    resent = []
+    publisher.publisher.publish = _recording(publisher.publisher.publish, resent)
+    for _ in range(2):
+        publisher.publish_chunk()
+    publisher.publisher.publish(resent[0])   # what a resend after a lost ack does
+    publisher.publish_chunk()
+    assert spin_until(executor, lambda: dynamics.repeated_chunks == 1
+                      and dynamics.samples_done == 30, 5.0)
+    assert dynamics.lost_samples == 0 and dynamics.expected_index == 30
+
+
+def _recording(publish, sent):
+    def record(message):
+        sent.append(message)
+        publish(message)
+    return record
+
+
+def test_consumer_pacing_resends_what_a_late_vehicle_model_missed(
+        ros_context, graph, spin_until):
+    """Chunks published before the model subscribed are lost to it: they are resent, so the
+    model starts at sample 0 (issue 14, item 1: the publisher waited for ever)."""
+    executor, add = graph
+    publisher = add(RoughnessPublisher(
+        context=ros_context, cli_args=['--ros-args', '-r', 'progress:=imu'],
+        parameter_overrides=overrides(vehicle='four_wheeler', pacing='consumer',
+                                      speed_mps=10.0, max_chunks_ahead=4, wait_timeout_s=0.2,
+                                      resend_after_s=0.2, consumer_timeout_s=60.0)))
+    # Alone: the wait times out, four chunks go to nobody, and they are resent to nobody.
+    assert spin_until(executor, lambda: publisher.resent_chunks >= 4, 5.0)
+    assert publisher.wait_timeouts == 1
+    assert publisher.next_index == 4 * publisher.chunk_samples
+    dynamics = add(VehicleDynamics(context=ros_context,
+                                   parameter_overrides=overrides(vehicle='four_wheeler')))
+    assert spin_until(executor, lambda: dynamics.samples_done >= 1000, 20.0)
+    assert dynamics.lost_samples == 0
+    assert dynamics.samples_done == dynamics.expected_index   # from sample 0, no hole
+    assert publisher.consumer_timeouts == 0
