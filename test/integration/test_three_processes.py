@@ -150,6 +150,8 @@ def test_consumer_pacing_without_a_consumer_times_out_with_a_message(ros_environ
     ('comfort_evaluator', ['-p', 'window_s:=2.0', '-p', 'hop_s:=5.0'], 'hop_s'),
     ('vehicle_dynamics', ['-p', 'vehicle:=no_such_vehicle'], 'no_such_vehicle'),
     ('roughness_publisher', ['-p', 'speed_mps:=-1.0'], 'speed_mps'),
+    # 360 km/h: above the coach's hunting speed, where its linear model is unstable
+    ('roughness_publisher', ['-p', 'speed_mps:=100.0'], 'unstable'),
 ])
 def test_a_node_with_an_impossible_parameter_exits_with_one_line(node, arguments, named,
                                                                    ros_environment):
