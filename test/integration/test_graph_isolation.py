@@ -21,7 +21,7 @@ from ride_comfort_ros.nodes.graph import GraphIntegrityError, SimulatedRide, Sim
 pytestmark = pytest.mark.ros
 
 RIDE_COMFORT = Path(sys.executable).parent / 'ride-comfort'
-VEHICLE, SPEED_KMH, DURATION_S, WINDOW_S = 'four_wheeler', 40.0, 30.0, 5.0
+VEHICLE, SPEED_KMH, DURATION_S, WINDOW_S = 'four_wheeler', 40.0, 20.0, 5.0
 
 
 def simulate_command(seed: int, *extra: str, duration_s: float = DURATION_S) -> list[str]:
@@ -102,9 +102,9 @@ def test_simulate_refuses_a_disturbed_result_with_one_line_and_exit_status_1(
     intruder = rclpy.create_node('intruder', context=ros_context)
     intruder.create_publisher(JointTrajectory, '/shared/roughness', 10)
     try:
-        # 60 s of simulated ride take seconds: the run sees the intruder well before its end.
+        # 40 s of simulated ride take seconds: the run sees the intruder well before its end.
         process = subprocess.Popen(simulate_command(0, '--namespace', '/shared',
-                                                    duration_s=60.0),
+                                                    duration_s=40.0),
                                    env=ros_environment, stdout=subprocess.PIPE,
                                    stderr=subprocess.PIPE, text=True)
         out, err = finish(process)
