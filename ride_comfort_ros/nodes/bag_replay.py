@@ -25,7 +25,11 @@ from sensor_msgs.msg import Imu
 
 from ride_comfort_ros.io.bags import iter_raw_messages
 from ride_comfort_ros.nodes.messages import NANOSECONDS_PER_SECOND
-from ride_comfort_ros.nodes.parameters import ParameterSpec, declare_parameters
+from ride_comfort_ros.nodes.parameters import (
+    ParameterSpec,
+    ParameterValueError,
+    declare_parameters,
+)
 from ride_comfort_ros.nodes.runner import run_node
 
 PARAMETERS = [
@@ -58,7 +62,8 @@ class BagReplay(Node):
         super().__init__(node_name, **kwargs)
         self.values = declare_parameters(self, PARAMETERS)
         if not self.values['bag']:
-            raise ValueError("parameter 'bag' is required: -p bag:=/path/to/bag_dir")
+            raise ParameterValueError("parameter 'bag' is required: -p bag:=/path/to/bag_dir",
+                                      'bag')
         self.messages = iter_raw_messages(self.values['bag'], self.values['topic'])
         self.published = 0
         self.done = False

@@ -22,9 +22,10 @@ from rclpy.context import Context
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 
+from ride_comfort_ros.errors import RideComfortError
 from ride_comfort_ros.nodes import comfort_evaluator, roughness_publisher
 from ride_comfort_ros.nodes.comfort_evaluator import ComfortEvaluator
-from ride_comfort_ros.nodes.parameters import ParameterSpec
+from ride_comfort_ros.nodes.parameters import ParameterSpec, ParameterValueError
 from ride_comfort_ros.nodes.recorder import BagRecorder
 from ride_comfort_ros.nodes.roughness_publisher import RoughnessPublisher
 from ride_comfort_ros.nodes.vehicle_dynamics import VehicleDynamics
@@ -40,7 +41,7 @@ class GraphStalledError(RuntimeError):
     """Messages stopped flowing through the graph (lost, or a node failed)."""
 
 
-class GraphIntegrityError(RuntimeError):
+class GraphIntegrityError(RideComfortError, RuntimeError):
     """The graph's nodes saw messages it did not publish, or missed some it did."""
 
 
@@ -75,7 +76,8 @@ class SimulationSettings:
                   ('hop_s', 0.0 < self.hop_s <= self.window_s, '> 0 s and <= window_s')]
         for name, valid, expected in checks:
             if not valid:  # also catches NaN, which fails every comparison
-                raise ValueError(f'{name} must be {expected}, got {getattr(self, name)}')
+                raise ParameterValueError(f'{name} must be {expected}, got {getattr(self, name)}',
+                                          name)
         # The nodes' own ranges, checked here so that a bad value is a one-line ValueError
         # (ParameterValueError, naming the parameter) and not rclpy's exception from inside
         # the node's constructor.

@@ -25,6 +25,8 @@ import numpy as np
 from sensor_msgs.msg import Imu
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from ride_comfort_ros.errors import RideComfortError
+
 TRAVEL_CHANNEL = 'travel'
 NANOSECONDS_PER_SECOND = 1_000_000_000
 
@@ -82,7 +84,7 @@ def roughness_chunk_to_message(chunk: RoughnessChunk, frame_id: str) -> JointTra
     return message
 
 
-class MessageLayoutError(ValueError):
+class MessageLayoutError(RideComfortError, ValueError):
     """A message that does not have the documented layout."""
 
 

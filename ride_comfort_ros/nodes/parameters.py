@@ -15,8 +15,10 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 
+from ride_comfort_ros.errors import RideComfortError
 
-class ParameterValueError(ValueError):
+
+class ParameterValueError(RideComfortError, ValueError):
     """A node parameter outside its documented range or set of choices.
 
     ``parameter`` is the parameter's name (a command that sets it from an option can say

@@ -17,6 +17,8 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 
+from ride_comfort_ros.errors import RideComfortError
+
 EXIT_BAD_CONFIGURATION = 2
 
 
@@ -77,25 +79,31 @@ def run_node(node_class, args=None) -> int:
         print(f'{node_class.__name__}: cannot start: {ros_arguments_message(error)}',
               file=sys.stderr)
         return EXIT_BAD_CONFIGURATION
-    node = None
-    executor = None
     try:
         node = node_class()
-        executor = EventsExecutor()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        rclpy.try_shutdown()
+        return 0
+    except (RideComfortError, ParameterException, NameValidationException) as error:
+        # Configuration only: our own errors (an unknown vehicle, a parameter out of range, a
+        # missing bag), rclpy's ParameterException (a value of the wrong type) and
+        # NameValidationException (a remapped name that is not a ROS name). Anything else is
+        # a bug and keeps its traceback.
+        rclpy.try_shutdown()
+        print(f'{node_class.__name__}: cannot start: {error}', file=sys.stderr)
+        return EXIT_BAD_CONFIGURATION
+    except BaseException:
+        rclpy.try_shutdown()
+        raise
+    executor = EventsExecutor()
+    try:
         executor.add_node(node)
         while rclpy.ok():
             executor.spin_once(timeout_sec=SPIN_STEP_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except (ValueError, FileNotFoundError, ParameterException, NameValidationException) as error:
-        # ParameterException: a value outside a declared range or of the wrong type;
-        # NameValidationException: a remapped name or namespace that is not a ROS name.
-        print(f'{node_class.__name__}: cannot start: {error}', file=sys.stderr)
-        return EXIT_BAD_CONFIGURATION
     finally:
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
+        executor.shutdown()
+        node.destroy_node()
         rclpy.try_shutdown()
     return int(getattr(node, 'exit_status', 0) or 0)

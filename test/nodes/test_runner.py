@@ -31,3 +31,53 @@ def test_malformed_ros_arguments_are_one_line_and_exit_status_2(node, ros_argume
     output = (done.stdout + done.stderr).strip().splitlines()
     assert len(output) == 1, output   # rcl's own "Failed to parse" log line is held back
     assert 'cannot start' in output[0] and named in output[0]
+
+
+def _run_in_process(node_class):
+    from ride_comfort_ros.nodes.runner import run_node
+
+    return run_node(node_class, args=['--ros-args'])
+
+
+def test_a_configuration_error_at_construction_is_exit_status_2(ros_environment, capsys):
+    from rclpy.node import Node
+
+    from ride_comfort_ros.vehicles import VehicleModelError
+
+    class Unbuildable(Node):
+        def __init__(self):
+            super().__init__('unbuildable')
+            raise VehicleModelError('bodies.car_body.mass: expected a number >= 0, got -1')
+
+    assert _run_in_process(Unbuildable) == 2
+    assert 'Unbuildable: cannot start: bodies.car_body.mass' in capsys.readouterr().err
+
+
+def test_a_bug_at_construction_keeps_its_traceback(ros_environment):
+    from rclpy.node import Node
+
+    class Buggy(Node):
+        def __init__(self):
+            super().__init__('buggy')
+            raise ValueError('a bug, not a configuration')
+
+    with pytest.raises(ValueError, match='a bug'):
+        _run_in_process(Buggy)
+
+
+def test_an_error_while_spinning_is_not_called_a_start_up_error(ros_environment):
+    """Configuration errors are caught around the construction only, never the spin loop."""
+    from rclpy.node import Node
+
+    from ride_comfort_ros.errors import RideComfortError
+
+    class FailsLater(Node):
+        def __init__(self):
+            super().__init__('fails_later')
+            self.create_timer(0.01, self._tick)
+
+        def _tick(self):
+            raise RideComfortError('raised inside a callback')
+
+    with pytest.raises(RideComfortError, match='inside a callback'):
+        _run_in_process(FailsLater)
