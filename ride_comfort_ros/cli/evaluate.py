@@ -85,6 +85,10 @@ def format_table(result: ComfortResult) -> str:
     lines += [f'Sperling Wz ({sp.variant}): vertical {_number(sp.vertical)} '
               f"({sp.ride_quality.vertical or '-'}), lateral {_number(sp.lateral)} "
               f"({sp.ride_quality.lateral or '-'})"]
+    if sp.das is not None:
+        lines += [f'Sperling DAS (seed, half-waves): vertical {_number(sp.das.vertical)} '
+                  f'({sp.das.half_waves.vertical} half-waves), lateral '
+                  f'{_number(sp.das.lateral)} ({sp.das.half_waves.lateral} half-waves)']
     en = result.en12299
     short = ' (record shorter than 5 min: whole record)' if en.short_record else ''
     lines += [f"EN 12299 N_MV: {_number(en.n_mv)} ({en.comfort or '-'}){short}"]

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ride_comfort_ros.comfort import en12299, metrics, scales, sperling
+from ride_comfort_ros.comfort import en12299, metrics, scales, sperling, sperling_das
 from ride_comfort_ros.comfort.bands import (
     band_rms_from_psd,
     band_rms_from_signal,
@@ -34,9 +34,11 @@ from ride_comfort_ros.comfort.results import (
     AxisValues,
     BandsResult,
     ComfortResult,
+    DirectionCounts,
     DirectionLabels,
     En12299Result,
     Iso2631Result,
+    SperlingDasResult,
     SperlingResult,
 )
 from ride_comfort_ros.comfort.weighting import (
@@ -156,14 +158,31 @@ def _iso_result(axes: list[AxisResult], preset_name: str, msdv_z: float | None
                          msdv_z=_float(msdv_z))
 
 
-def _sperling_result(vertical: float | None, lateral: float | None, variant: str
-                     ) -> SperlingResult:
+def _sperling_result(vertical: float | None, lateral: float | None, variant: str,
+                     das: SperlingDasResult | None = None) -> SperlingResult:
     return SperlingResult(
         vertical=_float(vertical), lateral=_float(lateral), variant=variant,
         ride_quality=DirectionLabels(scales.sperling_ride_quality(vertical),
                                      scales.sperling_ride_quality(lateral)),
         ride_comfort=DirectionLabels(scales.sperling_ride_comfort(vertical),
-                                     scales.sperling_ride_comfort(lateral)))
+                                     scales.sperling_ride_comfort(lateral)),
+        das=das)
+
+
+def _das_result(data: np.ndarray, fs: float) -> SperlingDasResult:
+    """The seed's DAS index of the record's z (vertical) and y (lateral).
+
+    Half-waves are cut at the zero crossings of the vibration: the record's mean (gravity on
+    z, a sensor's offset) is taken off first, as the seed's DAS takes the acceleration with
+    gravity removed; a record whose gravity and tilt were already removed loses only its
+    small mean.
+    """
+    vertical, n_vertical = sperling_das.das_ride_index(data[:, 2] - data[:, 2].mean(), fs,
+                                                       'vertical')
+    lateral, n_lateral = sperling_das.das_ride_index(data[:, 1] - data[:, 1].mean(), fs,
+                                                     'lateral')
+    return SperlingDasResult(vertical=_float(vertical), lateral=_float(lateral),
+                             half_waves=DirectionCounts(n_vertical, n_lateral))
 
 
 def _tuple(values: np.ndarray) -> tuple[float, ...]:
@@ -217,7 +236,7 @@ def evaluate_record(accel: ArrayLike, sample_rate_hz: float, *,
         duration_s=data.shape[0] / fs,
         constant_axes=tuple(axis for axis, flat in zip(AXES, constant, strict=True) if flat),
         iso2631=iso,
-        sperling=_sperling_result(wz_vertical, wz_lateral, variant),
+        sperling=_sperling_result(wz_vertical, wz_lateral, variant, _das_result(data, fs)),
         en12299=En12299Result(
             n_mv=_float(mean.n_mv), n_mv_periods=tuple(mean.n_mv_periods),
             short_record=mean.short_record,

@@ -70,17 +70,35 @@ class DirectionLabels:
 
 
 @dataclasses.dataclass(frozen=True)
-class SperlingResult:
-    """Sperling's ride index Wz, vertical and lateral, with its two verbal scales.
+class DirectionCounts:
+    """A count for the vertical and the lateral direction."""
 
-    No DAS index is computed by this package, so there is no field for one.
-    """
+    vertical: int
+    lateral: int
+
+
+@dataclasses.dataclass(frozen=True)
+class SperlingDasResult:
+    """The seed's DAS (half-wave) ride index, vertical and lateral, and how many half-waves
+    it averages (:mod:`~ride_comfort_ros.comfort.sperling_das`; None without a half-wave)."""
+
+    vertical: float | None
+    lateral: float | None
+    half_waves: DirectionCounts
+
+
+@dataclasses.dataclass(frozen=True)
+class SperlingResult:
+    """Sperling's ride index Wz, vertical and lateral, with its two verbal scales, and the
+    seed's DAS index of a time signal (``das``; None from a spectrum, which has no
+    half-waves)."""
 
     vertical: float | None
     lateral: float | None
     variant: str
     ride_quality: DirectionLabels
     ride_comfort: DirectionLabels
+    das: SperlingDasResult | None = None
 
 
 @dataclasses.dataclass(frozen=True)

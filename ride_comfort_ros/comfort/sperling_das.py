@@ -53,27 +53,45 @@ def table3_factor(f_hz: ArrayLike, direction: str) -> np.ndarray:
                     np.where(f < knee, low * f**2, np.where(f < top, high / safe_f**2, 1.0)))
 
 
-def ride_index_from_half_waves(peak_mps2: ArrayLike, f_hz: ArrayLike, direction: str) -> float:
-    """RI = 0.896 (mean of b³ F(f) / f)^0.1 over half-waves (b in m/s², converted to cm/s²)."""
+def half_wave_terms(peak_mps2: ArrayLike, f_hz: ArrayLike, direction: str) -> np.ndarray:
+    """b³ F(f) / f of each half-wave (b in cm/s², from ``peak_mps2`` in m/s²)."""
     peak = np.asarray(peak_mps2, dtype=float)
     f = np.asarray(f_hz, dtype=float)
-    if peak.size == 0:
+    return (CM_PER_M * peak) ** 3 * table3_factor(f, direction) / f
+
+
+def ride_index_from_mean_term(mean_term):
+    """RI = 0.896 · (mean of the half-waves' b³ F(f) / f)^0.1."""
+    return SPERLING_CONSTANT * np.asarray(mean_term, dtype=float) ** 0.1
+
+
+def ride_index_from_half_waves(peak_mps2: ArrayLike, f_hz: ArrayLike, direction: str) -> float:
+    """RI = 0.896 (mean of b³ F(f) / f)^0.1 over half-waves (b in m/s²); NaN without any."""
+    terms = half_wave_terms(peak_mps2, f_hz, direction)
+    if terms.size == 0:
         return float('nan')
-    terms = (CM_PER_M * peak) ** 3 * table3_factor(f, direction) / f
-    return float(SPERLING_CONSTANT * np.mean(terms) ** 0.1)
+    return float(ride_index_from_mean_term(np.mean(terms)))
 
 
 @dataclass(frozen=True)
 class HalfWaves:
-    """Completed half-waves: end time (s from the first sample), peak |a| (m/s²), f (Hz)."""
+    """Completed half-waves: where they start and end (the crossings, in samples from the
+    first sample of the stream, fractional), peak |a| (m/s²), frequency (Hz)."""
 
-    end_time_s: np.ndarray
+    start_sample: np.ndarray
+    end_sample: np.ndarray
     peak_mps2: np.ndarray
     frequency_hz: np.ndarray
+    sample_rate_hz: float
 
     @classmethod
-    def empty(cls) -> 'HalfWaves':
-        return cls(np.empty(0), np.empty(0), np.empty(0))
+    def empty(cls, sample_rate_hz: float) -> 'HalfWaves':
+        return cls(np.empty(0), np.empty(0), np.empty(0), np.empty(0), sample_rate_hz)
+
+    @property
+    def end_time_s(self) -> np.ndarray:
+        """End (the closing crossing) of each half-wave, s from the first sample."""
+        return self.end_sample / self.sample_rate_hz
 
     def __len__(self) -> int:
         return int(self.peak_mps2.size)
@@ -107,13 +125,25 @@ class HalfWaveSplitter:
         self._last_crossing = None      # sample index (fractional) of the last crossing
         self._running_peak = 0.0
 
+    _STATE_ATTRIBUTES = ('_samples_seen', '_last_value', '_last_sign', '_last_crossing',
+                         '_running_peak')
+
+    def save_state(self) -> tuple:
+        """A snapshot of the stream state (a few numbers), for :meth:`restore_state`."""
+        return tuple(getattr(self, name) for name in self._STATE_ATTRIBUTES)
+
+    def restore_state(self, saved: tuple) -> None:
+        """Go back to a state returned by :meth:`save_state`."""
+        for name, value in zip(self._STATE_ATTRIBUTES, saved, strict=True):
+            setattr(self, name, value)
+
     def process(self, chunk: ArrayLike) -> HalfWaves:
         """The half-waves that end within ``chunk`` (1-D, m/s², finite)."""
         values = np.asarray(chunk, dtype=float)
         if values.ndim != 1:
             raise SignalShapeError(f'expected a 1-D chunk, got shape {values.shape}')
         if values.size == 0:
-            return HalfWaves.empty()
+            return HalfWaves.empty(self.sample_rate_hz)
         if not np.all(np.isfinite(values)):
             raise SignalShapeError('the chunk holds NaN or infinite samples')
         start = self._samples_seen
@@ -162,14 +192,14 @@ class HalfWaveSplitter:
     def _complete(self, crossing_at: np.ndarray, peaks: np.ndarray) -> HalfWaves:
         """Half-waves between consecutive crossings; the first needs the previous crossing."""
         if not crossing_at.size:
-            return HalfWaves.empty()
+            return HalfWaves.empty(self.sample_rate_hz)
         starts = np.concatenate(([np.nan if self._last_crossing is None
                                   else self._last_crossing], crossing_at[:-1]))
         complete = np.isfinite(starts)
         duration_s = (crossing_at - starts)[complete] / self.sample_rate_hz
-        return HalfWaves(end_time_s=crossing_at[complete] / self.sample_rate_hz,
-                         peak_mps2=peaks[complete],
-                         frequency_hz=1.0 / (2.0 * duration_s))
+        return HalfWaves(start_sample=starts[complete], end_sample=crossing_at[complete],
+                         peak_mps2=peaks[complete], frequency_hz=1.0 / (2.0 * duration_s),
+                         sample_rate_hz=self.sample_rate_hz)
 
 
 def das_ride_index(signal: ArrayLike, sample_rate_hz: float, direction: str) -> tuple:

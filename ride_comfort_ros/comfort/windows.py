@@ -38,7 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import signal
 
-from ride_comfort_ros.comfort import en12299, metrics, sperling
+from ride_comfort_ros.comfort import en12299, metrics, sperling, sperling_das
 from ride_comfort_ros.comfort.errors import OptionError, SignalShapeError, non_finite_message
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions
 from ride_comfort_ros.comfort.weighting import WeightingFilter, validate_sample_rate
@@ -52,6 +52,8 @@ class WindowResult(NamedTuple):
 
     Units: aw, av, mtvv_z m/s²; vdv_z m/s^1.75 (over the window); end_time_s s from the first
     sample of the stream; Sperling indices and N_MV dimensionless (None when not computable).
+    ``sperling_das_vertical`` and ``_lateral`` are the seed's DAS index of the half-waves that
+    lie wholly inside the window (None when none does).
     ``mtvv_x``, ``mtvv_y``, ``vdv_x``, ``vdv_y`` are None unless the evaluator's ``dose_axes``
     hold that axis (by default z alone); ``mtvv`` and ``vdv`` give all three axes as a tuple.
     """
@@ -69,6 +71,8 @@ class WindowResult(NamedTuple):
     mtvv_y: float | None
     vdv_x: float | None
     vdv_y: float | None
+    sperling_das_vertical: float | None = None
+    sperling_das_lateral: float | None = None
 
     @property
     def mtvv(self) -> tuple[float | None, float | None, float | None]:
@@ -265,11 +269,16 @@ class SlidingWindowEvaluator:
         self._s_rms = np.zeros((0, 3))
         self._s_first = 1  # block number (1-based) of the first kept 5-s block
         self._s_count = 0
+        # DAS half-waves of z (vertical) and y (lateral): the splitters, and per direction
+        # the kept half-waves' (start, end) in samples and their b³ F(f) / f
+        self._das_splitters = ((sperling_das.HalfWaveSplitter(fs),
+                                sperling_das.HalfWaveSplitter(fs)) if sperling_index else ())
+        self._das = ((np.empty(0), np.empty(0), np.empty(0)),) * len(self._das_splitters)
 
     # What a block changes; each is replaced by a new object, never changed in place, so a
     # snapshot holds references, not copies.
     _STATE_ATTRIBUTES = ('_tail', '_exp_state', '_g_sums', '_g_max', '_g_count', '_s_wz10',
-                         '_s_rms', '_s_first', '_s_count')
+                         '_s_rms', '_s_first', '_s_count', '_das')
 
     def save_state(self) -> tuple:
         """An opaque snapshot of the stream state, for :meth:`restore_state` (cheap: it copies
@@ -277,11 +286,12 @@ class SlidingWindowEvaluator:
         filters = [f for f in (*self._filters, *self._en_filters) if f is not None]
         return ([f.save_state() for f in filters],
                 [getattr(self, name) for name in self._STATE_ATTRIBUTES],
-                (self._g_reducer._partial, self._g_reducer._count), self._s_cutter._pending)
+                (self._g_reducer._partial, self._g_reducer._count), self._s_cutter._pending,
+                [splitter.save_state() for splitter in self._das_splitters])
 
     def restore_state(self, saved: tuple) -> None:
         """Go back to a state returned by :meth:`save_state`."""
-        filter_states, values, reducer, pending = saved
+        filter_states, values, reducer, pending, splitters = saved
         filters = [f for f in (*self._filters, *self._en_filters) if f is not None]
         for weighting_filter, state in zip(filters, filter_states, strict=True):
             weighting_filter.restore_state(state)
@@ -289,6 +299,8 @@ class SlidingWindowEvaluator:
             setattr(self, name, value)
         self._g_reducer._partial, self._g_reducer._count = reducer
         self._s_cutter._pending = pending
+        for splitter, state in zip(self._das_splitters, splitters, strict=True):
+            splitter.restore_state(state)
 
     def _weighted(self, data: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
         """The ISO and EN 12299 weighted columns; all filters advance, or none does."""
@@ -413,6 +425,8 @@ class SlidingWindowEvaluator:
         raw = [data[:, 1], data[:, 2]] if self._with_sperling else []
         if raw or en:
             self._push_five_second_blocks(self._s_cutter.push(raw + en))
+        if raw:
+            self._push_half_waves(data[:, 2], data[:, 1])
         reduced = self._g_reducer.push([iso[0], iso[1], iso[2], *squares, *running])
         if not reduced.shape[0]:
             return []
@@ -448,6 +462,20 @@ class SlidingWindowEvaluator:
             self._s_rms = np.concatenate([self._s_rms, rms])
             self._s_count += n_blocks
 
+    def _push_half_waves(self, vertical: np.ndarray, lateral: np.ndarray) -> None:
+        kept = []
+        for (starts, ends, terms), splitter, column, direction in zip(
+                self._das, self._das_splitters, (vertical, lateral), sperling_das.DIRECTIONS,
+                strict=True):
+            waves = splitter.process(column)
+            if len(waves):
+                starts = np.concatenate([starts, waves.start_sample])
+                ends = np.concatenate([ends, waves.end_sample])
+                terms = np.concatenate([terms, sperling_das.half_wave_terms(
+                    waves.peak_mps2, waves.frequency_hz, direction)])
+            kept.append((starts, ends, terms))
+        self._das = tuple(kept)
+
     def _forget_old_five_second_blocks(self) -> None:
         # The next window ends at (g_count + 1)·g or later and starts window samples earlier.
         next_start = (self._g_count + 1) * self._g - self.window
@@ -456,6 +484,30 @@ class SlidingWindowEvaluator:
         if drop > 0:
             self._s_wz10, self._s_rms = self._s_wz10[drop:], self._s_rms[drop:]
             self._s_first += drop
+        kept = []
+        for starts, ends, terms in self._das:   # half-waves that start before it go
+            first = int(np.searchsorted(starts, next_start))
+            kept.append((starts[first:], ends[first:], terms[first:]))
+        self._das = tuple(kept)
+
+    def _das_of_windows(self, end: np.ndarray) -> tuple[list, list]:
+        """DAS vertical and lateral of each window ending at ``end`` (exclusive sample index):
+        the half-waves that start in it and whose closing crossing lies before its last sample
+        (later crossings need the next sample)."""
+        if not self._das:
+            none = [None] * end.size
+            return none, none
+        indices = []
+        for starts, ends, terms in self._das:
+            lo = np.searchsorted(starts, end - self.window, side='left')
+            hi = np.searchsorted(ends, end - 1, side='right')
+            count = np.maximum(hi - lo, 0)
+            cumulative = np.concatenate([[0.0], np.cumsum(terms)])
+            with np.errstate(invalid='ignore', divide='ignore'):
+                mean = (cumulative[np.maximum(hi, lo)] - cumulative[lo]) / count
+            index = sperling_das.ride_index_from_mean_term(mean)
+            indices.append(_none_where_nan(np.where(count > 0, index, np.nan)))
+        return indices[0], indices[1]
 
     def _evaluate(self, first_new: int) -> list[WindowResult]:
         """Results of the windows ending in the g-blocks first_new .. g_count - 1."""
@@ -481,6 +533,7 @@ class SlidingWindowEvaluator:
         av = metrics.vibration_total_values(aw, self._k)
         vdv = metrics.vdv_from_sum_of_fourth_powers(sums[:, 3:], fs)
         wz_v, wz_l, n_mv = self._five_second_quantities(end)
+        das_v, das_l = self._das_of_windows(end)
         none = [None] * end.size
         peaks, doses = [none] * 3, [none] * 3  # per axis x, y, z
         for dose, axis in enumerate(self._dose_axes):
@@ -491,7 +544,7 @@ class SlidingWindowEvaluator:
         aw_tuples = zip(*aw.T.tolist(), strict=True)
         columns = zip(end.tolist(), (end / fs).tolist(), aw_tuples, av.tolist(), peaks[2],
                       doses[2], wz_v, wz_l, n_mv, peaks[0], peaks[1], doses[0], doses[1],
-                      strict=True)
+                      das_v, das_l, strict=True)
         return list(map(_new_window_result, columns))
 
     def _five_second_quantities(self, end: np.ndarray) -> tuple[list, list, list]:

@@ -34,6 +34,7 @@ from ride_comfort_ros.pipeline import MAX_ABS_ACCEL_MPS2, ImuComfortPipeline, Pi
 COMFORT_TOPICS = (
     'aw_x', 'aw_y', 'aw_z', 'av', 'mtvv_z', 'vdv_z',
     'sperling_vertical', 'sperling_lateral', 'n_mv',
+    'sperling_das_vertical', 'sperling_das_lateral',
 )
 
 
@@ -48,7 +49,9 @@ def window_values(result: WindowResult) -> dict[str, float | None]:
     return {'aw_x': aw_x, 'aw_y': aw_y, 'aw_z': aw_z, 'av': result.av,
             'mtvv_z': result.mtvv_z, 'vdv_z': result.vdv_z,
             'sperling_vertical': result.sperling_vertical,
-            'sperling_lateral': result.sperling_lateral, 'n_mv': result.n_mv}
+            'sperling_lateral': result.sperling_lateral, 'n_mv': result.n_mv,
+            'sperling_das_vertical': result.sperling_das_vertical,
+            'sperling_das_lateral': result.sperling_das_lateral}
 
 
 def window_labels(result: WindowResult) -> dict[str, str]:

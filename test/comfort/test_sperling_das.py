@@ -97,3 +97,37 @@ def test_table3_factors_at_the_printed_breaks():
     assert table3_factor(2.0, 'vertical') == pytest.approx(0.325 * 4)
     assert table3_factor(10.0, 'lateral') == pytest.approx(6.5)
     assert table3_factor(21.0, 'lateral') == 1.0
+
+
+def test_a_window_of_a_sine_gives_the_closed_form_and_chunks_do_not_matter():
+    from ride_comfort_ros.comfort.windows import SlidingWindowEvaluator
+
+    t = np.arange(0.0, 30.0, 1.0 / FS)
+    data = np.column_stack([0 * t, 0.2 * np.sin(2 * np.pi * 3.0 * t + 0.4),
+                            0.3 * np.sin(2 * np.pi * 2.0 * t + 0.3)])
+    whole = SlidingWindowEvaluator(FS, window_s=10.0, hop_s=5.0).process(data)
+    chunked_evaluator = SlidingWindowEvaluator(FS, window_s=10.0, hop_s=5.0)
+    chunked = [r for chunk in np.array_split(data, 23) for r in chunked_evaluator.process(chunk)]
+    assert len(whole) == len(chunked) == 5
+    for a, b in zip(whole, chunked, strict=True):
+        assert a.sperling_das_vertical == pytest.approx(b.sperling_das_vertical, rel=1e-12)
+        assert a.sperling_das_lateral == pytest.approx(b.sperling_das_lateral, rel=1e-12)
+    tolerance = 0.3 * (1 - np.cos(np.pi * 3.0 / FS)) + 1e-9
+    for result in whole:
+        assert result.sperling_das_vertical == pytest.approx(
+            closed_form(0.3, 2.0, 'vertical'), rel=tolerance)
+        assert result.sperling_das_lateral == pytest.approx(
+            closed_form(0.2, 3.0, 'lateral'), rel=tolerance)
+
+
+def test_the_whole_record_result_carries_the_das_index_and_its_half_waves():
+    from ride_comfort_ros.comfort.evaluate import evaluate_record
+
+    t = np.arange(0.0, 20.0, 1.0 / FS)
+    # gravity on z: the record's mean is taken off before the half-waves are cut
+    data = np.column_stack([0 * t, 0.2 * np.sin(2 * np.pi * 3.0 * t + 0.4),
+                            9.81 + 0.3 * np.sin(2 * np.pi * 2.0 * t + 0.3)])
+    das = evaluate_record(data, FS).sperling.das
+    assert das.half_waves.vertical == 79 and das.half_waves.lateral == 119
+    assert das.vertical == pytest.approx(closed_form(0.3, 2.0, 'vertical'), rel=1e-3)
+    assert das.lateral == pytest.approx(closed_form(0.2, 3.0, 'lateral'), rel=1e-3)

@@ -29,6 +29,24 @@ def test_evaluator_gives_the_closed_form_aw_of_sines_within_two_percent(
     assert all(math.isfinite(value) for values in harness.values.values() for value in values)
 
 
+def test_evaluator_publishes_the_das_index_of_sines_in_closed_form(harness_factory, spin_until):
+    from ride_comfort_ros.comfort.sperling_das import table3_factor
+
+    harness = harness_factory(window_s=8.0, hop_s=1.0)
+    amplitudes, frequencies = (0.3, 0.4, 0.5), (2.0, 1.0, 5.0)
+    stamps, signal = sine_ride(16.0, amplitudes, frequencies)
+    harness.feed(spin_until, stamps, signal)
+    for topic, amplitude, frequency, direction in (
+            ('sperling_das_lateral', 0.4, 1.0, 'lateral'),
+            ('sperling_das_vertical', 0.5, 5.0, 'vertical')):
+        # every half-wave of a sine alike: 0.896 (b³ F(f) / f)^0.1, b in cm/s²
+        expected = 0.896 * ((100 * amplitude) ** 3 * table3_factor(frequency, direction)
+                            / frequency) ** 0.1
+        assert len(harness.values[topic]) >= 5
+        # 2 %, as for a_w: gravity and tilt removal and the sampled peaks
+        assert harness.values[topic][-1] == pytest.approx(expected, rel=0.02), topic
+
+
 def test_evaluator_drops_and_counts_a_wrong_frame_and_non_finite_samples(
         harness_factory, spin_until):
     harness = harness_factory(window_s=4.0, hop_s=1.0)
