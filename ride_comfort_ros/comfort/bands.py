@@ -39,12 +39,16 @@ def third_octave_bands(f_min_hz: float = 0.5, f_max_hz: float = 80.0) -> ThirdOc
                             centre * 10 ** 0.05)
 
 
-def _integrate_piecewise_linear(f: np.ndarray, psd: np.ndarray, lower: float, upper: float
-                                ) -> float:
-    inside = (f > lower) & (f < upper)
-    grid = np.concatenate([[lower], f[inside], [upper]])
-    values = np.interp(grid, f, psd, left=0.0, right=0.0)
-    return float(np.trapezoid(values, grid))
+def _integral_up_to(f: np.ndarray, psd: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """∫ from f[0] to each x of the PSD taken as linear between its points (zero outside).
+
+    Exact for that interpolant: the cumulative trapezoid up to the grid point below x, plus
+    the trapezoid from that point to x. All band edges at once, one pass over the PSD.
+    """
+    x = np.clip(x, f[0], f[-1])
+    cumulative = np.concatenate([[0.0], np.cumsum(np.diff(f) * (psd[1:] + psd[:-1]) / 2)])
+    below = np.clip(np.searchsorted(f, x, side='right') - 1, 0, f.size - 2)
+    return cumulative[below] + (x - f[below]) * (psd[below] + np.interp(x, f, psd)) / 2
 
 
 def band_rms_from_psd(f_hz: ArrayLike, psd: ArrayLike, *, bands: ThirdOctaveBands | None = None
@@ -59,8 +63,8 @@ def band_rms_from_psd(f_hz: ArrayLike, psd: ArrayLike, *, bands: ThirdOctaveBand
         raise SignalShapeError('PSD needs increasing frequencies and values of the same shape '
                                f'(n ≥ 2,), got {f.shape} and {values.shape}')
     bands = bands or third_octave_bands()
-    return np.sqrt([_integrate_piecewise_linear(f, values, lo, hi)
-                    for lo, hi in zip(bands.lower_hz, bands.upper_hz, strict=True)])
+    power = _integral_up_to(f, values, bands.upper_hz) - _integral_up_to(f, values, bands.lower_hz)
+    return np.sqrt(np.maximum(power, 0.0))
 
 
 def periodogram(x: ArrayLike, sample_rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
