@@ -32,6 +32,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ride_comfort_ros.comfort.errors import OptionError
+
 
 @dataclass
 class StreamCounters:
@@ -186,16 +188,16 @@ class StampedSampleConditioner:
 
     def __post_init__(self):
         if self.n_channels < 1:
-            raise ValueError(f'n_channels must be >= 1, got {self.n_channels}')
+            raise OptionError(f'n_channels must be >= 1, got {self.n_channels}')
         if self.rate_estimation_samples < 3:
-            raise ValueError(
+            raise OptionError(
                 f'rate_estimation_samples must be >= 3, got {self.rate_estimation_samples}')
         if not self.max_fill_s >= 0.0:
-            raise ValueError(f'max_fill_s must be >= 0 s, got {self.max_fill_s}')
+            raise OptionError(f'max_fill_s must be >= 0 s, got {self.max_fill_s}')
         if self.nominal_rate_hz is not None and not self.nominal_rate_hz > 0.0:
-            raise ValueError(f'nominal_rate_hz must be > 0 Hz, got {self.nominal_rate_hz}')
+            raise OptionError(f'nominal_rate_hz must be > 0 Hz, got {self.nominal_rate_hz}')
         if not self.max_abs_value > 0.0:
-            raise ValueError(f'max_abs_value must be > 0, got {self.max_abs_value}')
+            raise OptionError(f'max_abs_value must be > 0, got {self.max_abs_value}')
         self._pending: list[tuple[float, np.ndarray]] = []  # stamps waiting for a rate
         self._timing: _Timing | None = None
         self._recent_spacings: deque[float] = deque(maxlen=self.rate_estimation_samples)

@@ -60,4 +60,4 @@ def test_analyze_refuses_instead_of_printing_zeros(car):
         analyze(car, speed_mps=1e6 / 3.6, profile=ROAD)
     # The grid given is the grid checked: 1e4 m/s puts the band at 110 Hz and up.
     result = analyze(car, speed_mps=1e4, profile=ROAD, f_hz=[100.0, 150.0, 200.0])
-    assert result['iso2631']['z']['aw'] > 0.0
+    assert result.default.iso2631.z.aw > 0.0

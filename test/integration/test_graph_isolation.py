@@ -16,6 +16,7 @@ import pytest
 from sensor_msgs.msg import Imu
 from trajectory_msgs.msg import JointTrajectory
 
+from ride_comfort_ros.comfort.results import result_to_json
 from ride_comfort_ros.nodes.graph import GraphIntegrityError, SimulatedRide, SimulationSettings
 
 pytestmark = pytest.mark.ros
@@ -35,7 +36,7 @@ def alone_result(seed: int) -> dict:
                                   duration_s=DURATION_S, window_s=WINDOW_S,
                                   hop_s=min(1.0, WINDOW_S), seed=seed)
     with SimulatedRide(settings) as ride:
-        return ride.run()
+        return result_to_json(ride.run())   # as simulate --json prints it
 
 
 def finish(process: subprocess.Popen, timeout_s: float = 120.0) -> tuple[str, str]:
