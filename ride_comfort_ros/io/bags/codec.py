@@ -1,12 +1,13 @@
 """CDR codec of ``sensor_msgs/msg/Imu`` and ``std_msgs/msg/Float64``, vectorised with numpy.
 
 This is the bottom layer: it turns arrays into serialized messages and back and knows nothing
-of bags, storage files or topics. Little-endian Imu messages of the usual layout are packed
-and unpacked as rows of a byte block in one numpy operation; any other byte layout falls back
-to the ``rosbags`` deserializer one message at a time (and, if that fails, is marked not
-decodable rather than raising). The ROS 2 Jazzy type store that the writer also needs is
-built here, once. The checks of stamp and vector arrays (``_stamp_array``, ``_vector_array``)
-sit here because the encoder is the first to need them; the writer reuses ``_stamp_array``.
+of bags, storage files or topics. Imu messages of the usual layout (either byte order) are
+packed and unpacked as rows of a byte block in one numpy operation, grouped by length (the
+frame_id length varies); any other byte layout falls back to the ``rosbags`` deserializer one
+message at a time (and, if that fails, is marked not decodable rather than raising). The
+ROS 2 Jazzy type store that the writer also needs is built here, once. The checks of stamp
+and vector arrays (``_stamp_array``, ``_vector_array``) sit here because the encoder is the
+first to need them; the writer reuses ``_stamp_array``.
 """
 
 from __future__ import annotations
@@ -66,7 +67,7 @@ def _align8(offset):
     return (offset + 7) // 8 * 8
 
 
-def _le_column(block: np.ndarray, start: int, dtype: str) -> np.ndarray:
+def _column(block: np.ndarray, start: int, dtype: str) -> np.ndarray:
     """Bytes ``start:start+itemsize`` of every row of a uint8 block, read as one number."""
     width = np.dtype(dtype).itemsize
     return np.ascontiguousarray(block[:, start:start + width]).view(dtype)[:, 0]
@@ -155,9 +156,9 @@ def encode_imu_cdr(stamp_ns: Sequence[int] | np.ndarray, accel, gyro=None, *,
 def decode_imu_cdr(raw_messages: Sequence[bytes]) -> DecodedImu:
     """Decode serialized Imu messages (CDR, either byte order).
 
-    Little-endian messages of the exact Imu layout (all of those written by ROS 2 on x86 and
-    ARM) are decoded in bulk with numpy; anything else goes through the rosbags deserializer,
-    and what that rejects is marked not decodable.
+    Messages of the exact Imu layout, little or big endian, are decoded in bulk with numpy;
+    anything else goes through the rosbags deserializer, and what that rejects is marked not
+    decodable.
 
     Parameters
     ----------
@@ -170,14 +171,49 @@ def decode_imu_cdr(raw_messages: Sequence[bytes]) -> DecodedImu:
         One row per message, in the order given.
     """
     count = len(raw_messages)
-    decoded = _EmptyDecoded(count)
     lengths = np.fromiter(map(len, raw_messages), np.int64, count)
+    offsets = np.zeros(count, np.int64)
+    np.cumsum(lengths[:-1], out=offsets[1:])
+    buffer = np.frombuffer(b''.join(raw_messages), np.uint8)
+    return decode_imu_buffer(buffer, offsets, lengths)
+
+
+def decode_imu_buffer(buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarray,
+                      *, fallback=None) -> DecodedImu:
+    """Decode Imu messages that lie in one byte buffer, without a bytes object per message.
+
+    Message ``i`` is ``buffer[offsets[i]:offsets[i] + lengths[i]]``. Messages of one length
+    are decoded together as the rows of an (n, length) array: a strided view of ``buffer``
+    when they follow each other at a fixed step (the usual case: a storage file or chunk of
+    one topic), else a gathered copy. What the bulk decoder cannot take goes one by one
+    through the rosbags deserializer, which gives the same numbers for what both decode.
+
+    Parameters
+    ----------
+    buffer : ndarray of uint8
+        Bytes holding the messages (a memory map of a storage file works).
+    offsets, lengths : ndarray of int64, shape (n,)
+        Where each message starts in ``buffer`` and how long it is.
+    fallback : callable, optional
+        ``fallback(i) -> bytes`` of message i for the slow path (default: its slice).
+
+    Returns
+    -------
+    DecodedImu
+        One row per message, in the order given.
+    """
+    count = offsets.size
+    decoded = _EmptyDecoded(count)
     leftovers: list[int] = []
     for size in np.unique(lengths):
         rows = np.flatnonzero(lengths == size)
-        leftovers.extend(_decode_same_size(raw_messages, rows, int(size), decoded))
+        block = _rows_of(buffer, offsets[rows], int(size))
+        leftovers.extend(_decode_same_size(block, rows, int(size), decoded))
     for row in sorted(leftovers):
-        _decode_one_slowly(raw_messages[row], row, decoded)
+        start = int(offsets[row])
+        raw = fallback(row) if fallback is not None \
+            else buffer[start:start + int(lengths[row])].tobytes()
+        _decode_one_slowly(raw, row, decoded)
     return decoded.finish()
 
 
@@ -200,24 +236,49 @@ class _EmptyDecoded:
                           tuple(self.frames), self.decodable)
 
 
-def _decode_same_size(raw_messages, rows: np.ndarray, size: int, out: _EmptyDecoded):
-    """Bulk-decode the messages ``rows`` (all ``size`` bytes long); return those it cannot."""
+def _rows_of(buffer: np.ndarray, starts: np.ndarray, size: int) -> np.ndarray:
+    """The (n, size) rows of ``buffer`` at ``starts``: a view for a fixed step, else a copy."""
+    if size == 0 or starts.size == 0:
+        return np.zeros((starts.size, size), np.uint8)
+    steps = np.diff(starts)
+    if starts.size == 1 or (steps[0] >= size and np.all(steps == steps[0])):
+        step = int(steps[0]) if starts.size > 1 else size
+        return np.lib.stride_tricks.as_strided(buffer[int(starts[0]):], (starts.size, size),
+                                               (step, 1), writeable=False)
+    return buffer[starts[:, None] + np.arange(size)]
+
+
+def _decode_same_size(block: np.ndarray, rows: np.ndarray, size: int, out: _EmptyDecoded):
+    """Bulk-decode the messages ``rows`` (rows of ``block``, all ``size`` bytes long) of
+    either byte order; return the row numbers it cannot decode."""
     doubles_at = size - _IMU_DOUBLES_BYTES
     if doubles_at < _FRAME_START or (doubles_at - 4) % 8:
         return rows.tolist()
-    block = np.frombuffer(b''.join([raw_messages[i] for i in rows]), np.uint8)
-    block = block.reshape(rows.size, size)
-    string_length = _le_column(block, 12, '<u4').astype(np.int64)
+    leftovers = []
+    for flag, order in ((1, '<'), (0, '>')):  # encapsulation 0x0001 CDR_LE, 0x0000 CDR_BE
+        same_order = (block[:, 0] == 0) & (block[:, 1] == flag)
+        if same_order.any():
+            chosen = np.flatnonzero(same_order)
+            leftovers += _decode_one_order(block[chosen], rows[chosen], size, order, out)
+    leftovers += rows[(block[:, 0] != 0) | (block[:, 1] > 1)].tolist()
+    return leftovers
+
+
+def _decode_one_order(block: np.ndarray, rows: np.ndarray, size: int, order: str,
+                      out: _EmptyDecoded) -> list[int]:
+    doubles_at = size - _IMU_DOUBLES_BYTES
+    string_length = _column(block, 12, f'{order}u4').astype(np.int64)
     terminator = np.clip(_FRAME_START + string_length - 1, 0, size - 1)
-    fits = ((block[:, 0] == 0) & (block[:, 1] == 1) & (string_length >= 1)
-            & (4 + _align8(12 + string_length) == doubles_at)
+    fits = ((string_length >= 1) & (4 + _align8(12 + string_length) == doubles_at)
             & (block[np.arange(rows.size), terminator] == 0))
     good, block, string_length = rows[fits], block[fits], string_length[fits]
-    seconds = _le_column(block, 4, '<i4').astype(np.int64)
-    out.stamp_ns[good] = seconds * NS_PER_S + _le_column(block, 8, '<u4')
-    doubles = np.ascontiguousarray(block[:, doubles_at:]).view('<f8')
-    out.accel[good] = doubles[:, _ACCEL]
-    out.gyro[good] = doubles[:, _GYRO]
+    seconds = _column(block, 4, f'{order}i4').astype(np.int64)
+    out.stamp_ns[good] = seconds * NS_PER_S + _column(block, 8, f'{order}u4')
+    # Only angular_velocity .. linear_acceleration (doubles 13 to 27) are needed.
+    wanted = block[:, doubles_at + 8 * _GYRO.start:doubles_at + 8 * _ACCEL.stop]
+    doubles = np.ascontiguousarray(wanted).view(f'{order}f8')
+    out.gyro[good] = doubles[:, :3]
+    out.accel[good] = doubles[:, _ACCEL.start - _GYRO.start:]
     for length in np.unique(string_length):
         same = np.flatnonzero(string_length == length)
         characters = block[same, _FRAME_START:_FRAME_START + length - 1]

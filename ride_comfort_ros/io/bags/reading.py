@@ -4,7 +4,10 @@ The three readers share one path: ``_inspect_bag`` and ``_require_topic`` (modul
 :mod:`~ride_comfort_ros.io.bags.layout`) check the bag and the topic, ``_topic_messages``
 (module :mod:`~ride_comfort_ros.io.bags.streams`) yields the serialized messages, the codec
 decodes them in batches of :data:`READ_BATCH`, and what was wrong is counted into a
-:class:`~ride_comfort_ros.io.bags.records.ReadProblems`.
+:class:`~ride_comfort_ros.io.bags.records.ReadProblems`. An intact bag's Imu topic is read in
+bulk instead (module :mod:`~ride_comfort_ros.io.bags.bulk`: whole chunks or storage files per
+numpy operation, same messages in the same order); anything that path does not understand
+goes the message-by-message way, which also handles damaged files.
 
 - :func:`read_imu_bag`: every sample of an Imu topic, sorted by stamp, as an
   :class:`~ride_comfort_ros.io.bags.records.ImuBagRecord`;
@@ -20,7 +23,13 @@ import itertools
 
 import numpy as np
 
-from ride_comfort_ros.io.bags.codec import DecodedImu, _decode_float64, decode_imu_cdr
+from ride_comfort_ros.io.bags.bulk import BulkReadUnavailableError, bulk_batches
+from ride_comfort_ros.io.bags.codec import (
+    DecodedImu,
+    _decode_float64,
+    decode_imu_buffer,
+    decode_imu_cdr,
+)
 from ride_comfort_ros.io.bags.common import FLOAT64_TYPE, IMU_TYPE, NS_PER_S
 from ride_comfort_ros.io.bags.layout import _BagLayout, _inspect_bag, _require_topic, _TopicEntry
 from ride_comfort_ros.io.bags.records import (
@@ -65,6 +74,26 @@ class _RawImu:
 
 def _read_decoded_imu(layout: _BagLayout, topic: str, status: _StreamStatus,
                       progress: ProgressCallback | None, expected: int | None) -> _RawImu:
+    """The topic's messages decoded: in bulk from an intact bag, else message by message."""
+    try:
+        batches = bulk_batches(layout, topic, rows_per_batch=READ_BATCH)
+    except BulkReadUnavailableError:
+        return _read_decoded_imu_one_by_one(layout, topic, status, progress, expected)
+    receive_parts, decoded_parts = [], []
+    done = 0
+    for batch in batches:
+        receive_parts.append(batch.receive_ns)
+        decoded_parts.append(decode_imu_buffer(batch.buffer, batch.offsets, batch.lengths))
+        done += batch.count
+        if progress is not None:
+            progress(done, expected)
+    return _RawImu(np.concatenate(receive_parts) if receive_parts else np.zeros(0, np.int64),
+                   _concatenate_decoded(decoded_parts), done)
+
+
+def _read_decoded_imu_one_by_one(layout: _BagLayout, topic: str, status: _StreamStatus,
+                                 progress: ProgressCallback | None,
+                                 expected: int | None) -> _RawImu:
     receive_parts, decoded_parts = [], []
     done = 0
     for batch in _batches(_topic_messages(layout, topic, status), READ_BATCH):
