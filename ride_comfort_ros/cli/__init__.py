@@ -15,6 +15,7 @@ from ride_comfort_ros import __version__
 # Sub-command modules, in the order they are listed by ``ride-comfort --help``.
 COMMAND_MODULES = (
     'evaluate',
+    'batch',
     'report',
     'roughness',
     'modes',

@@ -2,12 +2,13 @@
 
 FILE is a CSV with a header ``t,ax,ay,az`` (s, m/s²; x longitudinal, y lateral, z vertical; t
 may be left out when ``--rate`` is given), or a rosbag2 bag (a directory with metadata.yaml, or
-its .db3 / .mcap file) whose ``--topic`` carries sensor_msgs/Imu. Without ``--json`` a readable
-table is printed; with it, one JSON object in the layout of
+its .db3 / .mcap file) whose ``--topic`` carries sensor_msgs/Imu (by default the bag's only Imu
+topic). Without ``--json`` a readable table is printed; with it, one JSON object in the layout of
 :func:`ride_comfort_ros.comfort.evaluate.evaluate_record`, plus ``input``.
 """
 
 import argparse
+import itertools
 import json
 from pathlib import Path
 import sys
@@ -33,8 +34,8 @@ def register(subparsers) -> argparse.ArgumentParser:
         description=__doc__.split('\n\n')[0])
     parser.add_argument('file', metavar='FILE',
                         help='CSV with header t,ax,ay,az (m/s²), or a rosbag2 bag')
-    parser.add_argument('--topic', default='/imu',
-                        help='Imu topic when FILE is a bag (default: %(default)s)')
+    parser.add_argument('--topic',
+                        help='Imu topic when FILE is a bag (default: its only Imu topic)')
     parser.add_argument('--json', action='store_true', help='print one JSON object')
     parser.add_argument('--rate', type=float, metavar='HZ',
                         help='sample rate when the file has no t column')
@@ -101,7 +102,22 @@ def _progress_printer(enabled: bool):
     return show
 
 
-def read_bag_samples(path: str, topic: str, *, progress=None):
+def only_imu_topic(path: str) -> str:
+    """The bag's one sensor_msgs/Imu topic; an error naming them when there are several."""
+    from ride_comfort_ros.io.bags import IMU_TYPE, list_topics
+
+    topics = list_topics(path)
+    imu = [name for name, kind in topics.items() if kind == IMU_TYPE]
+    if len(imu) == 1:
+        return imu[0]
+    if imu:
+        raise UsageError(f'{path} has {len(imu)} Imu topics ({", ".join(imu)}): choose one '
+                         'with --topic (or evaluate them all with ride-comfort batch)')
+    listing = ', '.join(f'{name} ({kind})' for name, kind in topics.items()) or 'no topics'
+    raise UsageError(f'{path} has no sensor_msgs/msg/Imu topic; it has {listing}')
+
+
+def read_bag_samples(path: str, topic: str | None, *, progress=None):
     """The bag's Imu samples on one uniform grid, and what had to be done to get them.
 
     The samples go through the stream conditioner that the evaluator node uses (so a bag gives
@@ -110,9 +126,17 @@ def read_bag_samples(path: str, topic: str, *, progress=None):
     """
     from ride_comfort_ros.io.bags import read_imu_bag
 
+    if topic is None:
+        topic = only_imu_topic(path)
     record = read_imu_bag(path, topic=topic, progress=progress)
     conditioner = StampedSampleConditioner(nominal_rate_hz=record.sample_rate_hz)
-    blocks = conditioner.push(record.elapsed_s, record.accel)
+    # Pushed in pieces (same blocks): the conditioner's one-step path needs a full window of
+    # spacings, so one push of a whole record would go sample by sample.
+    first = 2 * conditioner.rate_estimation_samples
+    edges = [0, *range(first, record.n_samples, 4096), record.n_samples]
+    blocks = [block for start, stop in itertools.pairwise(edges)
+              for block in conditioner.push(record.elapsed_s[start:stop],
+                                            record.accel[start:stop])]
     segments, current = [], []
     for block in blocks:
         if block.starts_segment and current:

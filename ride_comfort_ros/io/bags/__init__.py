@@ -17,6 +17,9 @@ below are the layers, each importing only from those above it in this list:
   :class:`Float64Series` and :class:`ReadProblems`;
 - :mod:`~ride_comfort_ros.io.bags.reading`: :func:`read_imu_bag`, :func:`read_float64_topic`,
   :func:`iter_raw_messages`;
+- :mod:`~ride_comfort_ros.io.bags.bulk`: intact bags read in bulk (used by the readers);
+- :mod:`~ride_comfort_ros.io.bags.positions`: :func:`read_position_topic` (NavSatFix,
+  Odometry);
 - :mod:`~ride_comfort_ros.io.bags.summary`: :func:`bag_summary`;
 - :mod:`~ride_comfort_ros.io.bags.writing`: :class:`ImuBagWriter`, :func:`write_imu_bag`,
   :func:`seconds_to_ns` (uses only the codec and common).
@@ -27,6 +30,9 @@ Which function for what:
   :class:`ImuBagRecord` (SI units), together with a :class:`ReadProblems` account of what was
   wrong with the data: undecodable messages, non-finite values, duplicate or backward stamps,
   gaps, and for a damaged bag how many messages could not be read.
+- :func:`list_topics` gives the topics and types from the metadata alone;
+  :func:`read_position_topic` reads a ``sensor_msgs/msg/NavSatFix`` or ``nav_msgs/msg/Odometry``
+  topic as a track (time, latitude, longitude, distance travelled).
 - :func:`bag_summary` gives what ``ros2 bag info`` gives plus the rate and frame of every Imu
   topic; :func:`iter_raw_messages` yields the serialized Imu messages in stamp order for a
   replay node; :func:`read_float64_topic` reads a ``std_msgs/msg/Float64`` topic.
@@ -57,6 +63,14 @@ from ride_comfort_ros.io.bags.common import (
     NS_PER_S,
     STORAGE_SUFFIXES,
     STORAGES,
+)
+from ride_comfort_ros.io.bags.layout import list_topics
+from ride_comfort_ros.io.bags.positions import (
+    NAVSATFIX_TYPE,
+    ODOMETRY_TYPE,
+    POSITION_TYPES,
+    PositionTrack,
+    read_position_topic,
 )
 from ride_comfort_ros.io.bags.reading import (
     READ_BATCH,
@@ -89,7 +103,10 @@ __all__ = [
     'MAX_READ_VERSION',
     'MAX_RECEIVE_NS',
     'MAX_STAMP_NS',
+    'NAVSATFIX_TYPE',
     'NS_PER_S',
+    'ODOMETRY_TYPE',
+    'POSITION_TYPES',
     'READ_BATCH',
     'STORAGES',
     'STORAGE_SUFFIXES',
@@ -104,6 +121,7 @@ __all__ = [
     'ImuBagRecord',
     'ImuBagWriter',
     'NotABagError',
+    'PositionTrack',
     'ProgressCallback',
     'ReadProblems',
     'TopicNotFoundError',
@@ -114,8 +132,10 @@ __all__ = [
     'encode_float64_cdr',
     'encode_imu_cdr',
     'iter_raw_messages',
+    'list_topics',
     'read_float64_topic',
     'read_imu_bag',
+    'read_position_topic',
     'seconds_to_ns',
     'write_imu_bag',
 ]

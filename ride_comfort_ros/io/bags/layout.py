@@ -203,6 +203,17 @@ def _layout_from_storage_file(file: Path) -> _BagLayout:
     return _BagLayout(file, storage, (file,), topics, open_error=reason)
 
 
+def list_topics(path) -> dict[str, str]:
+    """Topic name -> message type of a bag, from its metadata (nothing else is read).
+
+    A topic recorded with several types gets them joined by ``' | '``. Raises the errors of an
+    inspection (:class:`NotABagError`, :class:`BagMetadataError`, ...) for a path that is not
+    a readable bag.
+    """
+    layout = _inspect_bag(path)
+    return {name: entry.msgtype for name, entry in sorted(layout.topics.items())}
+
+
 def _topic_listing(layout: _BagLayout) -> str:
     if not layout.topics:
         return 'no topics at all'

@@ -1,0 +1,266 @@
+"""One input of a batch evaluated: what a worker does, wherever it runs.
+
+:func:`evaluate_input` reads one CSV or bag from its path (workers read the files themselves;
+only the result travels back), evaluates every stream in it and returns an
+:class:`InputOutcome`: one row per stream for ``records.parquet`` and one row per sliding
+window for ``windows.parquet``, as pyarrow tables. It never raises for a bad input: an input
+or a stream that cannot be evaluated becomes a row with ``status = 'failed'`` and its error.
+
+A bag's stream goes through the same steps as in ``ride-comfort evaluate BAG``: the samples
+are put on a uniform grid by the stream conditioner the evaluator node uses, short gaps are
+filled, and the whole-record values are those of the longest uninterrupted segment (so the
+row equals ``evaluate --json``). The sliding windows run over every segment, each from its own
+start (the ``segment`` column), so no stretch of the recording is left out of the windows.
+When the bag also holds a ``sensor_msgs/NavSatFix`` topic (or else a ``nav_msgs/Odometry``
+topic), every window gets the position at its centre time.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+
+import numpy as np
+import pyarrow as pa
+
+from ride_comfort_ros.batch.inputs import InputFile
+from ride_comfort_ros.batch.record_values import evaluate_json, flatten
+from ride_comfort_ros.batch.settings import BatchSettings
+from ride_comfort_ros.comfort.windows import SlidingWindowEvaluator
+from ride_comfort_ros.io.bags.common import IMU_TYPE, NS_PER_S
+from ride_comfort_ros.io.sample_stream import StampedSampleConditioner
+
+CONDITIONER_PIECE = 4096  # samples per push (see _conditioned)
+STATUS_OK = 'ok'
+STATUS_FAILED = 'failed'
+WINDOW_COLUMNS = ('path', 'topic', 'segment', 'start_s', 'end_s', 'start_time_s',
+                  'end_time_s', 'aw_x', 'aw_y', 'aw_z', 'av', 'mtvv_z', 'vdv_z',
+                  'wz_vertical', 'wz_lateral', 'n_mv', 'latitude_deg', 'longitude_deg',
+                  'distance_m')
+
+
+@dataclasses.dataclass(frozen=True)
+class InputOutcome:
+    """What came of one input: its identity, its stream rows and window rows (pyarrow)."""
+
+    item: InputFile
+    records: pa.Table  # one row per stream (or one failed row)
+    windows: pa.Table  # one row per window
+
+    @property
+    def failed(self) -> int:
+        return sum(status != STATUS_OK for status in self.records.column('status').to_pylist())
+
+
+@dataclasses.dataclass
+class _Stream:
+    """Samples of one stream made ready for evaluation."""
+
+    topic: str | None
+    frame_id: str | None
+    storage: str | None
+    segments: list[tuple[float, np.ndarray]]  # (start s from the first sample, samples)
+    sample_rate_hz: float
+    start_time_s: float | None  # epoch s of the first sample (bags)
+    information: dict  # the ``input`` block of evaluate --json
+
+
+def _conditioned(conditioner: StampedSampleConditioner, times_s: np.ndarray,
+                 accel: np.ndarray) -> list:
+    """The conditioner's blocks of a whole record, pushed in pieces.
+
+    Equal to one push of everything (the conditioner's state carries across pushes), but
+    a push only takes its one-step path once the conditioner has seen a window of spacings,
+    so one push of a whole record would go sample by sample; in pieces only the first piece
+    and the irregular ones do.
+    """
+    first = 2 * conditioner.rate_estimation_samples  # then its window of spacings is full
+    edges = [0, *range(first, len(times_s), CONDITIONER_PIECE), len(times_s)]
+    blocks = []
+    for start, stop in itertools.pairwise(edges):
+        blocks += conditioner.push(times_s[start:stop], accel[start:stop])
+    return blocks
+
+
+def _bag_stream(path: str, topic: str) -> _Stream:
+    """The samples of an Imu topic as ``ride-comfort evaluate`` prepares them, all segments."""
+    from ride_comfort_ros.io.bags import read_imu_bag
+
+    record = read_imu_bag(path, topic=topic)
+    conditioner = StampedSampleConditioner(nominal_rate_hz=record.sample_rate_hz)
+    segments: list[tuple[float, list]] = []
+    for block in _conditioned(conditioner, record.elapsed_s, record.accel):
+        if block.starts_segment or not segments:
+            segments.append((block.t0_s, []))
+        segments[-1][1].append(block.values)
+    joined = [(t0, np.concatenate(parts)) for t0, parts in segments]
+    longest = max((values for _t0, values in joined), key=len, default=np.empty((0, 3)))
+    notes = list(record.problems.describe())
+    if len(joined) > 1:
+        notes.append(f'the stream breaks into {len(joined)} segments; the longest '
+                     f'({len(longest)} of {record.n_samples} samples) is evaluated')
+    information = {'source': record.source, 'kind': 'bag', 'topic': topic,
+                   'frame_id': record.frame_id, 'samples_read': record.n_samples,
+                   'samples_evaluated': len(longest), 'stream': conditioner.counters.as_dict(),
+                   'problems': notes}
+    first = record.stamp_ns[0] if record.time_source == 'header' else record.receive_ns[0]
+    return _Stream(topic, record.frame_id, record.storage, joined, record.sample_rate_hz,
+                   int(first) / NS_PER_S, information)
+
+
+def _csv_stream(path: str) -> _Stream:
+    from ride_comfort_ros.io.csv_records import read_acceleration_csv
+
+    record = read_acceleration_csv(path)
+    information = {'source': record.source, 'kind': 'csv', 'samples_read': len(record.accel),
+                   'samples_evaluated': len(record.accel), 'problems': []}
+    return _Stream(None, None, None, [(0.0, record.accel)], record.sample_rate_hz, None,
+                   information)
+
+
+def _longest(stream: _Stream) -> np.ndarray:
+    return max((values for _t0, values in stream.segments), key=len)
+
+
+def _windows(stream: _Stream, settings: BatchSettings, path: str, track) -> dict:
+    columns = {name: [] for name in WINDOW_COLUMNS}
+    for number, (t0, values) in enumerate(stream.segments):
+        if len(values) / stream.sample_rate_hz < settings.window_s:
+            continue
+        evaluator = SlidingWindowEvaluator(stream.sample_rate_hz, window_s=settings.window_s,
+                                           hop_s=settings.hop_s, options=settings.options)
+        for window in evaluator.process(values):
+            end = t0 + window.end_time_s
+            columns['segment'].append(number)
+            columns['start_s'].append(end - evaluator.window / stream.sample_rate_hz)
+            columns['end_s'].append(end)
+            aw_x, aw_y, aw_z = window.aw
+            columns['aw_x'].append(aw_x)
+            columns['aw_y'].append(aw_y)
+            columns['aw_z'].append(aw_z)
+            columns['av'].append(window.av)
+            columns['mtvv_z'].append(window.mtvv_z)
+            columns['vdv_z'].append(window.vdv_z)
+            columns['wz_vertical'].append(window.sperling_vertical)
+            columns['wz_lateral'].append(window.sperling_lateral)
+            columns['n_mv'].append(window.n_mv)
+    count = len(columns['segment'])
+    columns['path'] = [path] * count
+    columns['topic'] = [stream.topic] * count
+    start, end = np.array(columns['start_s']), np.array(columns['end_s'])
+    if stream.start_time_s is None:
+        columns['start_time_s'] = columns['end_time_s'] = [None] * count
+    else:
+        columns['start_time_s'] = (stream.start_time_s + start).tolist()
+        columns['end_time_s'] = (stream.start_time_s + end).tolist()
+    if track is not None and count and stream.start_time_s is not None:
+        where = track.at(stream.start_time_s + (start + end) / 2)
+        for name, values in where.items():
+            columns[name] = [None if np.isnan(v) else float(v) for v in values]
+    else:
+        for name in ('latitude_deg', 'longitude_deg', 'distance_m'):
+            columns[name] = [None] * count
+    return columns
+
+
+def _position_track(path: str, topics: dict[str, str], notes: list[str]):
+    """The bag's NavSatFix track (or else its Odometry), None when it has neither."""
+    from ride_comfort_ros.io.bags import NAVSATFIX_TYPE, ODOMETRY_TYPE, read_position_topic
+
+    for msgtype in (NAVSATFIX_TYPE, ODOMETRY_TYPE):
+        candidates = sorted(name for name, kind in topics.items() if kind == msgtype)
+        if not candidates:
+            continue
+        if len(candidates) > 1:
+            notes.append(f'positions from {candidates[0]} (of {", ".join(candidates)})')
+        try:
+            return read_position_topic(path, candidates[0])
+        except ValueError as error:
+            notes.append(f'no positions: {error}')
+            return None
+    return None
+
+
+def _row(item: InputFile, stream: _Stream | None, topic: str | None, **fields) -> dict:
+    return {'path': item.path, 'kind': item.kind,
+            'storage': stream.storage if stream else None,
+            'topic': topic, 'frame_id': stream.frame_id if stream else None,
+            'size_bytes': item.size_bytes, 'mtime_ns': item.mtime_ns, **fields}
+
+
+def _failed_row(item: InputFile, topic: str | None, error: BaseException) -> dict:
+    text = str(error) if isinstance(error, (ValueError, OSError)) \
+        else f'internal error ({type(error).__name__}: {error})'
+    return _row(item, None, topic, status=STATUS_FAILED, error=text, problems=[])
+
+
+def _evaluate_stream(item: InputFile, stream: _Stream, settings: BatchSettings, track,
+                     notes: list[str]) -> tuple[dict, dict]:
+    values = evaluate_json(_longest(stream), stream.sample_rate_hz, stream.information,
+                           settings.options)
+    windows = _windows(stream, settings, item.path, track)
+    problems = list(values['input']['problems']) + notes
+    if track is not None and windows['distance_m'] and all(
+            d is None for d in windows['distance_m']):
+        problems.append(f'the positions of {track.topic} do not overlap the stream in time')
+    row = _row(item, stream, stream.topic, status=STATUS_OK, error=None,
+               start_time_s=stream.start_time_s, segments=len(stream.segments),
+               windows=len(windows['segment']),
+               position_topic=track.topic if track is not None else None,
+               problems=problems, **flatten(values))
+    return row, windows
+
+
+def _imu_topics(item: InputFile, settings: BatchSettings) -> tuple[list[str], dict]:
+    from ride_comfort_ros.io.bags import list_topics
+    from ride_comfort_ros.io.errors import TopicNotFoundError
+
+    topics = list_topics(item.path)
+    if settings.topic is not None:
+        return [settings.topic], topics  # read_imu_bag says what is wrong with it, if anything
+    imu = [name for name, kind in topics.items() if kind == IMU_TYPE]
+    if not imu:
+        listing = ', '.join(f'{name} ({kind})' for name, kind in topics.items()) or 'none'
+        raise TopicNotFoundError(f'{item.path}: no sensor_msgs/msg/Imu topic; the bag has '
+                                 f'{listing}')
+    return imu, topics
+
+
+def evaluate_input(item: InputFile, settings: BatchSettings) -> InputOutcome:
+    """Evaluate every stream of one input; failures become rows, never exceptions."""
+    rows, window_parts = [], []
+    try:
+        if item.kind == 'csv':
+            streams = [(None, lambda: _csv_stream(item.path))]
+            track, notes = None, []
+        else:
+            names, topics = _imu_topics(item, settings)
+            notes: list[str] = []
+            track = _position_track(item.path, topics, notes)
+            streams = [(name, lambda name=name: _bag_stream(item.path, name)) for name in names]
+    except Exception as error:  # listed as the input's error; the batch goes on
+        rows.append(_failed_row(item, settings.topic, error))
+        streams = []
+    for topic, read in streams:
+        try:
+            row, windows = _evaluate_stream(item, read(), settings, track, notes)
+        except Exception as error:  # one stream's failure leaves the others
+            rows.append(_failed_row(item, topic, error))
+            continue
+        rows.append(row)
+        window_parts.append(windows)
+    return InputOutcome(item, _table(rows), _window_table(window_parts))
+
+
+def _table(rows: list[dict]) -> pa.Table:
+    return pa.Table.from_pylist(rows)
+
+
+WINDOW_TYPES = {**dict.fromkeys(WINDOW_COLUMNS, pa.float64()), 'path': pa.string(),
+                'topic': pa.string(), 'segment': pa.int32()}
+
+
+def _window_table(parts: list[dict]) -> pa.Table:
+    columns = {name: [v for part in parts for v in part[name]] for name in WINDOW_COLUMNS}
+    return pa.table({name: pa.array(values, type=WINDOW_TYPES[name])
+                     for name, values in columns.items()})

@@ -1,0 +1,249 @@
+"""Running a batch: the inputs not done yet, on a local process pool or a Dask cluster.
+
+:func:`run_batch` finds what is left to do in the output folder (an input is done when its
+part exists with the same path, size and modification time), sends one task per input to the
+executor, saves each outcome as a part as soon as it comes back, and at the end (also after an
+interruption) writes ``records.parquet`` and ``windows.parquet`` from all parts.
+
+Executors:
+
+- local (default): a ``concurrent.futures.ProcessPoolExecutor`` of ``workers`` processes
+  (spawned, so nothing of the parent's state is shared), given at most one task per worker at a
+  time, so that an interruption loses only what is being evaluated;
+- Dask: with ``scheduler='tcp://HOST:PORT'`` the same function runs on an existing
+  ``dask.distributed`` cluster through a ``Client``. The workers need this package installed
+  and must see the input paths; only the small outcome tables travel back.
+
+Faults: a worker that dies (killed, out of memory) takes the inputs it held with it; they are
+tried once more in a fresh pool (Dask re-runs them by itself), and if they are lost again they
+are listed as failed with that reason. Ctrl-C (SIGINT) stops the batch: the workers are ended,
+the inputs in flight are listed as interrupted (without a part, so the next run does them) and
+the tables are written from what was finished.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as futures
+import contextlib
+import dataclasses
+import multiprocessing
+import os
+import signal
+import sys
+import time
+
+import pyarrow as pa
+
+from ride_comfort_ros.batch.evaluation import STATUS_FAILED, InputOutcome, evaluate_input
+from ride_comfort_ros.batch.inputs import FoundInputs, InputFile
+from ride_comfort_ros.batch.settings import BatchSettings
+from ride_comfort_ros.batch.store import BatchStore, failed_rows
+
+WORKER_DIED = ('the worker process died while evaluating this input (killed, or out of '
+               'memory?)')
+INTERRUPTED = 'interrupted (Ctrl-C) while being evaluated; a re-run evaluates it'
+CONNECT_TIMEOUT_S = 30.0
+
+
+@dataclasses.dataclass
+class BatchReport:
+    """What a batch did, for the summary and the exit status."""
+
+    out: str
+    found: int
+    skipped_done: int
+    evaluated: int
+    records: pa.Table
+    windows: pa.Table
+    interrupted: bool = False
+    elapsed_s: float = 0.0
+    passed_over: tuple = ()
+    missing: tuple = ()
+
+    @property
+    def failed(self) -> list[dict]:
+        return failed_rows(self.records)
+
+
+def _ignore_sigint() -> None:
+    """Workers leave Ctrl-C to the parent, which ends them in order."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _lost_row(item: InputFile, reason: str) -> pa.Table:
+    return pa.Table.from_pylist([{'path': item.path, 'kind': item.kind, 'topic': None,
+                                  'size_bytes': item.size_bytes, 'mtime_ns': item.mtime_ns,
+                                  'status': STATUS_FAILED, 'error': reason, 'problems': []}])
+
+
+class _Progress:
+    """A tqdm bar on a terminal, nothing elsewhere."""
+
+    def __init__(self, total: int, enabled: bool):
+        self.bar = None
+        if enabled and total:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit='input', file=sys.stderr, dynamic_ncols=True)
+
+    def advance(self, outcome: InputOutcome | None = None) -> None:
+        if self.bar is not None:
+            if outcome is not None:
+                self.bar.set_postfix_str(os.path.basename(outcome.item.path), refresh=False)
+            self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _run_local(items: list[InputFile], settings: BatchSettings, workers: int, evaluate,
+               on_outcome, on_lost) -> None:
+    """Evaluate ``items`` on local processes, at most ``workers`` in flight."""
+    attempts = dict.fromkeys((item.path for item in items), 0)
+    queue = list(reversed(items))
+    while queue:
+        context = multiprocessing.get_context('spawn')
+        pool = futures.ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                           initializer=_ignore_sigint)
+        running: dict[futures.Future, InputFile] = {}
+        broken = False
+        try:
+            while queue or running:
+                while queue and len(running) < workers and not broken:
+                    item = queue.pop()
+                    attempts[item.path] += 1
+                    running[pool.submit(evaluate, item, settings)] = item
+                if not running:
+                    break
+                finished, _ = futures.wait(running, return_when=futures.FIRST_COMPLETED)
+                for future in finished:
+                    item = running.pop(future)
+                    try:
+                        on_outcome(future.result())
+                    except futures.process.BrokenProcessPool:
+                        broken = True
+                        if attempts[item.path] < 2:
+                            queue.append(item)  # perhaps only a bystander of the one that died
+                        else:
+                            on_lost(item, WORKER_DIED)
+                if broken and not running:
+                    break
+        except KeyboardInterrupt:
+            for item in running.values():
+                on_lost(item, INTERRUPTED)
+            for item in reversed(queue):
+                attempts[item.path] = -1  # never started: simply not done
+            queue.clear()
+            _end_pool(pool)
+            raise
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _end_pool(pool: futures.ProcessPoolExecutor) -> None:
+    """Stop a pool now: its workers are ended, not waited for."""
+    processes = list(getattr(pool, '_processes', {}).values())  # no public way before 3.14
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.terminate()
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.join(timeout=5)
+
+
+def _run_dask(items: list[InputFile], settings: BatchSettings, scheduler, evaluate,
+              on_outcome, on_lost) -> None:
+    """Evaluate ``items`` as tasks of a dask.distributed cluster (``scheduler``: an address
+    or a ``Client``)."""
+    from distributed import Client, as_completed
+
+    own_client = not isinstance(scheduler, Client)
+    client = Client(scheduler, timeout=CONNECT_TIMEOUT_S) if own_client else scheduler
+    pending = {}
+    try:
+        tasks = client.map(evaluate, items, settings=settings, pure=False,
+                           key=[f'ride-comfort-{index}' for index in range(len(items))])
+        pending = dict(zip(tasks, items, strict=True))
+        for task in as_completed(tasks):
+            item = pending.pop(task)
+            try:
+                on_outcome(task.result())
+            except Exception as error:  # KilledWorker and the like: the cluster gave up
+                on_lost(item, f'{WORKER_DIED} [{type(error).__name__}: {error}]')
+    except KeyboardInterrupt:
+        for item in pending.values():
+            on_lost(item, INTERRUPTED)
+        client.cancel(list(pending))
+        raise
+    finally:
+        if own_client:
+            client.close()
+
+
+def run_batch(found: FoundInputs, out, settings: BatchSettings, *, workers: int | None = None,
+              scheduler=None, force: bool = False, progress: bool = False,
+              evaluate=evaluate_input) -> BatchReport:
+    """Evaluate the inputs not yet done in ``out``; write the tables; say what happened.
+
+    Parameters
+    ----------
+    found : FoundInputs
+        From :func:`~ride_comfort_ros.batch.inputs.find_inputs`.
+    out : str or Path
+        Output folder (created; an earlier batch there with the same settings is resumed).
+    settings : BatchSettings
+        Topic, windows, evaluation options.
+    workers : int, optional
+        Local processes (default: the CPU count). Ignored with ``scheduler``.
+    scheduler : str or distributed.Client, optional
+        Address of a Dask scheduler (``tcp://host:port``), or a client, to run on instead.
+    force : bool
+        Start over: forget what ``out`` holds and evaluate everything.
+    progress : bool
+        Show a tqdm progress bar on stderr.
+    evaluate : callable
+        ``evaluate(item, settings) -> InputOutcome``, importable by the workers.
+
+    Returns
+    -------
+    BatchReport
+        Counts and the two tables. ``interrupted`` is set after Ctrl-C (the tables are still
+        written; KeyboardInterrupt is not re-raised).
+    """
+    started = time.perf_counter()
+    store = BatchStore(out, settings.as_dict(), force=force)
+    done = store.done_keys()
+    todo = [item for item in found.inputs if done.get(item.path) != item.key[1:]]
+    lost: list[pa.Table] = []
+    progress_bar = _Progress(len(todo), progress)
+    evaluated = 0
+
+    def on_outcome(outcome: InputOutcome) -> None:
+        nonlocal evaluated
+        store.save(outcome)
+        evaluated += 1
+        progress_bar.advance(outcome)
+
+    def on_lost(item: InputFile, reason: str) -> None:
+        lost.append(_lost_row(item, reason))
+        progress_bar.advance()
+
+    for item in todo:
+        if item.path in done:
+            store.forget(item.path)  # changed since: its old result must not stay
+    interrupted = False
+    try:
+        if todo and scheduler is not None:
+            _run_dask(todo, settings, scheduler, evaluate, on_outcome, on_lost)
+        elif todo:
+            count = max(1, min(workers or os.cpu_count() or 1, len(todo)))
+            _run_local(todo, settings, count, evaluate, on_outcome, on_lost)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        progress_bar.close()
+    records, windows = store.consolidate(lost)
+    return BatchReport(str(out), len(found.inputs), len(found.inputs) - len(todo), evaluated,
+                       records, windows, interrupted, time.perf_counter() - started,
+                       found.skipped, found.missing)

@@ -1,0 +1,41 @@
+"""What a batch is run with; stored beside its tables so that a re-run is comparable."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from ride_comfort_ros.comfort.errors import OptionError
+from ride_comfort_ros.comfort.evaluate import EvaluationOptions
+
+DEFAULT_WINDOW_S = 60.0
+DEFAULT_HOP_S = 10.0
+
+
+@dataclasses.dataclass(frozen=True)
+class BatchSettings:
+    """Choices that shape the tables: which topic, which windows, which evaluation.
+
+    Attributes
+    ----------
+    topic : str or None
+        The Imu topic to evaluate in every bag; None evaluates every Imu topic.
+    window_s, hop_s : float
+        Sliding window length and hop, s (0 < hop <= window).
+    options : EvaluationOptions
+        Weightings, k preset, Sperling variant (the defaults of ``evaluate``).
+    """
+
+    topic: str | None = None
+    window_s: float = DEFAULT_WINDOW_S
+    hop_s: float = DEFAULT_HOP_S
+    options: EvaluationOptions = dataclasses.field(default_factory=EvaluationOptions)
+
+    def __post_init__(self):
+        if not (self.window_s > 0 and 0 < self.hop_s <= self.window_s):
+            raise OptionError(f'need 0 < hop <= window, got window {self.window_s!r} s, hop '
+                              f'{self.hop_s!r} s')
+
+    def as_dict(self) -> dict:
+        """JSON-ready; two batches with equal dicts give comparable tables."""
+        return {'topic': self.topic, 'window_s': self.window_s, 'hop_s': self.hop_s,
+                'options': dataclasses.asdict(self.options)}
