@@ -24,6 +24,9 @@ CORE_DEPENDENCIES = [
     'PyYAML>=6.0',
     'rosbags>=0.10',
     'matplotlib>=3.8',
+    'pyarrow>=14',  # ride-comfort batch: the Parquet tables (concat with promote_options)
+    'dask[distributed]>=2024.1',  # ride-comfort batch --scheduler: an existing Dask cluster
+    'tqdm>=4.60',  # ride-comfort batch: the progress bar
 ]
 TEST_DEPENDENCIES = [
     'pytest>=8',
@@ -31,6 +34,8 @@ TEST_DEPENDENCIES = [
     'hypothesis>=6.100',
     'ruff>=0.6',
     'colcon-common-extensions>=0.3',  # test/test_colcon_build.py builds the package with colcon
+    'mcap>=1.1',  # an independent MCAP reader and writer for the bag tests
+    'mcap-ros2-support>=0.5',
 ]
 
 
