@@ -1,8 +1,7 @@
 """Shared recordings of the batch tests (generated once per module in a temporary folder)."""
 
-import pytest
-
 from batch_bags import write_bag, write_csv
+import pytest
 
 
 @pytest.fixture(scope='module')

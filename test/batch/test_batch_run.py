@@ -9,11 +9,11 @@ odometry line at a constant speed).
 import json
 import math
 
+from batch_bags import START_NS, write_bag, write_csv
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from batch_bags import START_NS, write_bag, write_csv
 from ride_comfort_ros.batch import BatchSettings, find_inputs, run_batch
 from ride_comfort_ros.batch.record_values import flatten
 from ride_comfort_ros.cli import main
