@@ -99,45 +99,56 @@ class _Progress:
 
 def _run_local(items: list[InputFile], settings: BatchSettings, workers: int, evaluate,
                on_outcome, on_lost) -> None:
-    """Evaluate ``items`` on local processes, at most ``workers`` in flight."""
-    attempts = dict.fromkeys((item.path for item in items), 0)
-    queue = list(reversed(items))
-    while queue:
-        context = multiprocessing.get_context('spawn')
-        pool = futures.ProcessPoolExecutor(max_workers=workers, mp_context=context,
+    """Evaluate ``items`` on local processes, at most ``workers`` in flight.
+
+    When a worker dies the pool breaks and every input in flight fails with it. An input that
+    was alone in flight is the one that killed its worker: it is listed as lost. Inputs lost
+    together are suspects: each is tried again alone in a fresh pool, so a bystander is
+    evaluated and only the culprit is lost.
+    """
+    queue, suspects = list(items), []
+    while queue or suspects:
+        pool = futures.ProcessPoolExecutor(max_workers=workers,
+                                           mp_context=multiprocessing.get_context('spawn'),
                                            initializer=_ignore_sigint)
         running: dict[futures.Future, InputFile] = {}
-        broken = False
         try:
-            while queue or running:
-                while queue and len(running) < workers and not broken:
-                    item = queue.pop()
-                    attempts[item.path] += 1
+            while queue or suspects or running:
+                if suspects and not running:
+                    item = suspects.pop(0)
                     running[pool.submit(evaluate, item, settings)] = item
-                if not running:
-                    break
+                while queue and not suspects and len(running) < workers:
+                    item = queue.pop(0)
+                    running[pool.submit(evaluate, item, settings)] = item
                 finished, _ = futures.wait(running, return_when=futures.FIRST_COMPLETED)
-                for future in finished:
-                    item = running.pop(future)
-                    try:
-                        on_outcome(future.result())
-                    except futures.process.BrokenProcessPool:
-                        broken = True
-                        if attempts[item.path] < 2:
-                            queue.append(item)  # perhaps only a bystander of the one that died
-                        else:
-                            on_lost(item, WORKER_DIED)
-                if broken and not running:
+                lost = _collect(finished, running, on_outcome)
+                if lost:  # the pool is broken: the others in flight fail with it
+                    lost += _collect(futures.wait(running).done, running, on_outcome)
+                    if len(lost) == 1:
+                        on_lost(lost[0], WORKER_DIED)
+                    else:
+                        suspects += lost
                     break
         except KeyboardInterrupt:
             for item in running.values():
                 on_lost(item, INTERRUPTED)
-            for item in reversed(queue):
-                attempts[item.path] = -1  # never started: simply not done
-            queue.clear()
             _end_pool(pool)
             raise
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _collect(finished, running: dict, on_outcome) -> list[InputFile]:
+    """Hand the outcomes of ``finished`` futures on; return the inputs of a broken pool."""
+    broken = []
+    for future in finished:
+        item = running.pop(future)
+        try:
+            outcome = future.result()
+        except futures.process.BrokenProcessPool:
+            broken.append(item)
+            continue
+        on_outcome(outcome)
+    return broken
 
 
 def _end_pool(pool: futures.ProcessPoolExecutor) -> None:

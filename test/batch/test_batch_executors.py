@@ -1,0 +1,118 @@
+"""Where a batch runs and what survives: a Dask cluster, a killed worker, Ctrl-C.
+
+A ``dask.distributed.LocalCluster`` (threads in this process, so the test stays small and
+bounded) must give the very tables the local process pool gives. A worker killed by SIGKILL
+must cost only the input it held; SIGINT to a running ``ride-comfort batch`` must leave
+readable tables and a re-run must finish the job with the tables a clean run gives.
+"""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+from batch_bags import write_bag, write_csv
+import pyarrow.parquet as pq
+import pytest
+
+from ride_comfort_ros.batch import BatchSettings, evaluate_input, find_inputs, run_batch
+from ride_comfort_ros.batch.runner import INTERRUPTED, WORKER_DIED
+
+SETTINGS = BatchSettings(window_s=20.0, hop_s=10.0)
+RUN_CLI = 'import sys; from ride_comfort_ros.cli import main; sys.exit(main())'
+
+
+def evaluate_or_die(item, settings):
+    """The batch task, except that a worker given an input named 'poison' is killed."""
+    if 'poison' in Path(item.path).name:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return evaluate_input(item, settings)
+
+
+@pytest.fixture(scope='module')
+def small_fleet(tmp_path_factory):
+    root = tmp_path_factory.mktemp('small_fleet')
+    for number in range(3):
+        write_csv(root / f'ride_{number}.csv', seconds=35.0 + 5 * number, seed=number)
+    write_bag(root / 'bag_mcap', storage='mcap', seconds=45.0, fix=(47.0, 8.0, 1e-5))
+    write_bag(root / 'bag_sqlite', storage='sqlite3', seconds=40.0, seed=5)
+    return root
+
+
+@pytest.fixture(scope='module')
+def local_tables(small_fleet, tmp_path_factory):
+    report = run_batch(find_inputs([small_fleet]), tmp_path_factory.mktemp('local') / 'out',
+                       SETTINGS, workers=2)
+    assert not report.failed
+    return report.records, report.windows
+
+
+@pytest.mark.timeout(240)
+def test_dask_cluster_gives_the_tables_of_the_local_pool(small_fleet, local_tables, tmp_path):
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster:
+        report = run_batch(find_inputs([small_fleet]), tmp_path / 'out', SETTINGS,
+                           scheduler=cluster.scheduler_address)
+    records, windows = local_tables
+    assert report.evaluated == 5 and not report.failed
+    assert report.records.equals(records)
+    assert report.windows.equals(windows)
+    assert pq.read_table(tmp_path / 'out' / 'windows.parquet').equals(windows)
+
+
+@pytest.mark.timeout(240)
+def test_a_killed_worker_costs_only_its_input(small_fleet, local_tables, tmp_path):
+    poison = write_csv(tmp_path / 'poison.csv', seconds=30.0)
+    found = find_inputs([small_fleet, poison])
+    report = run_batch(found, tmp_path / 'out', SETTINGS, workers=2, evaluate=evaluate_or_die)
+    assert [(Path(row['path']).name, row['error']) for row in report.failed] == \
+        [('poison.csv', WORKER_DIED)]
+    statuses = report.records.column('status').to_pylist()
+    ok = report.records.filter([status == 'ok' for status in statuses])
+    records, windows = local_tables
+    assert ok.select(records.column_names).to_pylist() == records.to_pylist()
+    assert report.windows.equals(windows)
+
+
+@pytest.mark.timeout(240)
+def test_sigint_leaves_whole_tables_and_a_rerun_finishes(tmp_path, small_fleet, local_tables):
+    inputs = tmp_path / 'inputs'
+    inputs.mkdir()
+    for number in range(8):
+        write_csv(inputs / f'long_{number}.csv', seconds=60.0, rate_hz=100.0, seed=number)
+    out = tmp_path / 'out'
+    command = [sys.executable, '-c', RUN_CLI, 'batch', str(inputs), '--out',
+               str(out), '--workers', '1', '--window', '20', '--hop', '10']
+    child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not list((out / 'parts').glob('*.records.parquet')):
+            assert child.poll() is None, child.communicate()
+            assert time.monotonic() < deadline, 'no input finished in 120 s'
+            time.sleep(0.05)
+        child.send_signal(signal.SIGINT)
+        stdout, stderr = child.communicate(timeout=60)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+    assert child.returncode == 130, (stdout, stderr)
+    assert 'interrupted' in stdout
+    interrupted = pq.read_table(out / 'records.parquet').to_pylist()
+    done = [row for row in interrupted if row['status'] == 'ok']
+    lost = [row for row in interrupted if row['status'] != 'ok']
+    assert 1 <= len(done) < 8
+    assert all(row['error'] == INTERRUPTED for row in lost) and len(lost) <= 1
+    assert not list(out.glob('.*.tmp')) and not list((out / 'parts').glob('.*.tmp'))
+    windows = pq.read_table(out / 'windows.parquet')
+    assert set(windows.column('path').to_pylist()) == {row['path'] for row in done}
+    finished = run_batch(find_inputs([inputs]), out, SETTINGS, workers=2)
+    assert finished.skipped_done == len(done) and finished.evaluated == 8 - len(done)
+    clean = run_batch(find_inputs([inputs]), tmp_path / 'clean', SETTINGS, workers=2)
+    assert finished.records.equals(clean.records)
+    assert finished.windows.equals(clean.windows)
