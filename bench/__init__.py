@@ -25,5 +25,6 @@ BENCHMARKS = {
     'frequency': 'bench.frequency',
     'evaluator': 'bench.evaluator',
     'bags': 'bench.bags',
+    'batch': 'bench.batch',
     'graph': 'bench.graph',
 }

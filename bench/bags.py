@@ -5,7 +5,11 @@ messages), once per storage (MCAP, sqlite3), in a temporary folder. Ours: ``read
 ``evaluate_record`` (the ``ride-comfort evaluate`` path). Baseline: rosbags' ``Reader`` with
 ``deserialize_cdr`` per message into the same arrays, then the same ``evaluate_record``; it is
 timed on the first ``BASELINE_MESSAGES`` messages and scaled per message (reading is linear
-in the count), plus the measured evaluation time.
+in the count), plus the measured evaluation time. A second reference is this package's own
+message-by-message path (``rosbags`` yielding each message, decoded in batches: how
+``read_imu_bag`` read every bag before the bulk reader of ``io.bags.bulk``), timed whole. The
+goal (issue 15): bag evaluation >= 3000x real time on one core for sqlite3 and uncompressed
+MCAP.
 """
 
 from pathlib import Path
@@ -22,7 +26,7 @@ from ride_comfort_ros.io.bags import read_imu_bag, write_imu_bag
 SAMPLE_RATE_HZ = 200.0
 DURATION_S = 1800.0
 BASELINE_MESSAGES = 40000
-GOAL = at_least(500.0, '≥ 500')
+GOAL = at_least(3000.0, '≥ 3000')
 
 
 def _write(folder: Path, storage: str) -> Path:
@@ -37,6 +41,17 @@ def _write(folder: Path, storage: str) -> Path:
 def _ours(path: Path) -> dict:
     record = read_imu_bag(path, topic='/imu')
     return evaluate_record(record.accel, record.sample_rate_hz)
+
+
+def _one_by_one(path: Path) -> dict:
+    """The reader's message-by-message path (no bulk read), then the same evaluation."""
+    from ride_comfort_ros.io.bags import reading
+    from ride_comfort_ros.io.bags.layout import _inspect_bag
+    from ride_comfort_ros.io.bags.streams import _StreamStatus
+
+    raw = reading._read_decoded_imu_one_by_one(_inspect_bag(path), '/imu', _StreamStatus(),
+                                                None, None)
+    return evaluate_record(raw.decoded.accel, SAMPLE_RATE_HZ)
 
 
 def _rosbags_read(path: Path, limit: int) -> tuple[np.ndarray, np.ndarray]:
@@ -77,10 +92,15 @@ def run() -> list[Row]:
             ours_s = best_time(lambda p=path: _ours(p), repeats=3)
             read_s = best_time(lambda p=path: read_imu_bag(p, topic='/imu'), repeats=3)
             figure = DURATION_S / ours_s
+            one_by_one = DURATION_S / best_time(lambda p=path: _one_by_one(p), repeats=2)
             rows.append(Row(f'bag {storage}: rosbags Reader + deserialize_cdr + evaluate',
                             baseline, 'sim s / wall s',
                             note=f'baseline; {storage}: {1 / read_per_message:.0f} msg/s read '
                                  f'and decoded one by one, evaluate_record {evaluate_s:.2f} s'))
+            rows.append(Row(f'bag {storage}: message by message (before) + evaluate_record',
+                            one_by_one, 'sim s / wall s', baseline=baseline,
+                            ratio=speed_ratio(one_by_one, baseline), ratio_text='speed-up',
+                            note=f'{storage}: the reader without its bulk path'))
             rows.append(Row(f'bag {storage}: read_imu_bag + evaluate_record', figure,
                             'sim s / wall s', GOAL, baseline, speed_ratio(figure, baseline),
                             'speed-up',

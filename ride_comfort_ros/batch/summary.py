@@ -60,11 +60,11 @@ def _worst_windows(windows: pa.Table, window_s: float) -> list[str]:
             if row[0] is not None]
     rows.sort(key=lambda row: row[0], reverse=True)
     lines = [f'worst {window_s:g}-s windows (of {len(rows)}, by a_v):',
-             '  a_v m/s²  Wz vert  from-to s        position              stream']
+             '  a_v m/s²  Wz vert  from-to s        position                     stream']
     for av, wz, start, end, path, topic, latitude, longitude, distance in rows[:WORST]:
         lines.append(f'  {_number(av):<9} {_number(wz):<8} '
                      f'{f"{start:.0f}-{end:.0f}":<16} '
-                     f'{_position(latitude, longitude, distance):<21} {_name(path, topic)}')
+                     f'{_position(latitude, longitude, distance):<28} {_name(path, topic)}')
     return lines
 
 

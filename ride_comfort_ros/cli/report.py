@@ -1,11 +1,12 @@
 """``ride-comfort report``: PNG plots and one self-contained HTML page of a ride.
 
 INPUT is an acceleration CSV (header ``t,ax,ay,az``, s and m/s²) or a rosbag2 bag (directory,
-metadata.yaml, .db3 or .mcap; ``--topic`` picks the sensor_msgs/Imu topic). Instead of INPUT,
-``--vehicle NAME --speed KMH`` reports a vehicle model: its modes, the frequency-domain
-analysis and a simulated ride of ``--duration`` seconds of one measurement point (simulated
-without ROS, by the same core the node graph runs), compared. The directory ``--out`` gets
-``index.html`` and its PNG files; it must be empty or new unless ``--force``.
+metadata.yaml, .db3 or .mcap; ``--topic`` picks the sensor_msgs/Imu topic), or the ``--out``
+folder of ``ride-comfort batch`` (a fleet report, :mod:`ride_comfort_ros.report.fleet`).
+Instead of INPUT, ``--vehicle NAME --speed KMH`` reports a vehicle model: its modes, the
+frequency-domain analysis and a simulated ride of ``--duration`` seconds of one measurement
+point (simulated without ROS, by the same core the node graph runs), compared. The directory
+``--out`` gets ``index.html`` and its PNG files; it must be empty or new unless ``--force``.
 """
 
 import argparse
@@ -36,6 +37,7 @@ def register(subparsers) -> argparse.ArgumentParser:
         epilog='examples:\n'
                '  ride-comfort report ride.csv --out ride_report\n'
                '  ride-comfort report my_bag --topic /imu --out bag_report\n'
+               '  ride-comfort report fleet_batch --out fleet_report\n'
                '  ride-comfort report --vehicle four_wheeler --speed 40 --out car_report')
     parser.add_argument('input', nargs='?', metavar='INPUT',
                         help='CSV t,ax,ay,az (m/s²) or a rosbag2 bag; leave out with --vehicle')
@@ -173,6 +175,27 @@ def build_report(args):
         raise UsageError(f'{path}: {error}') from None
 
 
+def _is_batch_folder(path) -> bool:
+    from ride_comfort_ros.report.fleet import is_batch_folder
+
+    return is_batch_folder(path)
+
+
+def _fleet_report(args, started: float) -> int:
+    """INPUT is the --out folder of ``ride-comfort batch``: draw the fleet."""
+    from ride_comfort_ros.report import ReportError
+    from ride_comfort_ros.report.fleet import load_fleet, write_fleet_report
+
+    try:
+        files = write_fleet_report(load_fleet(args.input), args.out)
+    except ReportError as error:
+        raise UsageError(str(error)) from None
+    for file in files:
+        print(file)
+    print(f'fleet report written in {time.perf_counter() - started:.1f} s: open {files[-1]}')
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Check the arguments and the output directory, build the report, write it."""
     # Imported here: matplotlib is loaded only when a report is made, not by every command.
@@ -184,6 +207,8 @@ def run(args: argparse.Namespace) -> int:
     except ReportError as error:
         raise UsageError(str(error)) from None
     started = time.perf_counter()
+    if args.input and _is_batch_folder(args.input):
+        return _fleet_report(args, started)
     try:
         report = build_report(args)
         files = write_report(report, args.out, force=True)

@@ -1,0 +1,67 @@
+"""``ride-comfort batch`` on N local workers against one worker, same inputs, same run.
+
+Inputs: ``BAGS`` uncompressed MCAP bags of ``DURATION_S`` of 200 Hz Imu noise (written once
+into a temporary folder). Each figure is the wall time of :func:`run_batch` into a fresh
+output folder, pool start-up included; the ratio is (time on 1 worker) / (time on N workers)
+for N = 2 up to the machine's cores. Goal (issue 15): >= 0.8 N. The machine is shared: the
+load average printed with the table says how much of it this run had.
+"""
+
+import os
+from pathlib import Path
+import shutil
+import tempfile
+import time
+
+import numpy as np
+
+from bench._common import Row, at_least
+from ride_comfort_ros.batch import BatchSettings, find_inputs, run_batch
+from ride_comfort_ros.io.bags import write_imu_bag
+
+SAMPLE_RATE_HZ = 200.0
+DURATION_S = 300.0
+BAGS = 8
+
+
+def _write(folder: Path) -> None:
+    n = round(DURATION_S * SAMPLE_RATE_HZ)
+    for number in range(BAGS):
+        rng = np.random.default_rng(number)
+        accel = rng.standard_normal((n, 3)) * 0.3
+        accel[:, 2] += 9.81
+        write_imu_bag(folder / f'ride_{number}', np.arange(n) / SAMPLE_RATE_HZ, accel,
+                      storage='mcap')
+
+
+def _batch_time(inputs: Path, out: Path, workers: int) -> float:
+    shutil.rmtree(out, ignore_errors=True)
+    started = time.perf_counter()
+    report = run_batch(find_inputs([inputs]), out, BatchSettings(), workers=workers)
+    elapsed = time.perf_counter() - started
+    assert not report.failed and report.evaluated == BAGS
+    return elapsed
+
+
+def run() -> list[Row]:
+    folder = Path(tempfile.mkdtemp(prefix='ride_comfort_bench_batch_'))
+    rows = []
+    try:
+        _write(folder / 'inputs')
+        simulated = BAGS * DURATION_S
+        one = min(_batch_time(folder / 'inputs', folder / 'out', 1) for _ in range(2))
+        rows.append(Row('batch: 1 local worker', simulated / one, 'sim s / wall s',
+                        note=f'baseline; {BAGS} MCAP bags of {DURATION_S:g} s at 200 Hz, '
+                             f'{one:.1f} s wall'))
+        for workers in range(2, (os.cpu_count() or 1) + 1):
+            many = min(_batch_time(folder / 'inputs', folder / 'out', workers)
+                       for _ in range(2))
+            rows.append(Row(f'batch: {workers} local workers', simulated / many,
+                            'sim s / wall s', baseline=simulated / one, ratio=one / many,
+                            ratio_text='× 1 worker',
+                            ratio_goal=at_least(0.8 * workers, f'≥ {0.8 * workers:g}'),
+                            note=f'{many:.1f} s wall; load average before: '
+                                 f'{os.getloadavg()[0]:.2f}'))
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+    return rows
