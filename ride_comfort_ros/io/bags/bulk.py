@@ -23,6 +23,7 @@ ordinary way, which also handles damage.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 import dataclasses
 from pathlib import Path
 import sqlite3
@@ -31,6 +32,7 @@ import zlib
 
 import numpy as np
 
+from ride_comfort_ros.io.bags.codec import _column, _rows_of
 from ride_comfort_ros.io.bags.common import MAX_RECEIVE_NS
 from ride_comfort_ros.io.bags.layout import _BagLayout
 from ride_comfort_ros.io.bags.recovery import _DECOMPRESSORS, _MCAP_MAGIC
@@ -55,9 +57,23 @@ class MessageBatch:
         return int(self.offsets.size)
 
 
-def bulk_batches(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> list[MessageBatch]:
-    """Every message of ``topic`` as batches, in rosbags' order across the whole bag: one
-    per MCAP chunk, or per ``rows_per_batch`` rows of an sqlite3 file.
+@dataclasses.dataclass
+class BulkRead:
+    """A topic read in bulk: ``batches`` in storage order and, when that is not the order
+    rosbags yields, the permutation ``order`` of the concatenated messages that gives it.
+
+    A batch's buffer may be reused by the next batch: decode each before taking the next.
+    ``batches`` may still raise :class:`BulkReadUnavailableError` (a chunk that does not
+    match its index); the caller then drops what it has and reads the other way.
+    """
+
+    batches: Iterator[MessageBatch]
+    order: np.ndarray | None
+
+
+def bulk_read(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> BulkRead:
+    """Every message of ``topic``: one batch per MCAP chunk, or per ``rows_per_batch`` rows
+    of an sqlite3 file.
 
     Raises
     ------
@@ -68,23 +84,52 @@ def bulk_batches(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> list
         raise BulkReadUnavailableError('damaged or compressed bag')
     if not all(file.is_file() for file in layout.files):
         raise BulkReadUnavailableError('a storage file is missing')
-    batches = []
-    for file in layout.files:
-        batches += (_mcap_batches(file, topic) if layout.storage == 'mcap'
-                    else _sqlite_batches(file, topic, rows_per_batch))
-    for batch in batches:
-        if batch.count and (batch.receive_ns.min() < 0 or batch.receive_ns.max() > MAX_RECEIVE_NS):
-            raise BulkReadUnavailableError('impossible receive times')
-    return batches
+    if layout.storage != 'mcap':
+        return BulkRead(_checked(_sqlite_batches(file, topic, rows_per_batch)
+                                 for file in layout.files), None)
+    plans = [_mcap_plan(file, topic) for file in layout.files]
+    orders, count = [], 0
+    for plan in plans:
+        orders.append(count + plan.order if plan.order is not None
+                      else np.arange(count, count + plan.count))
+        count += plan.count
+    needs_order = any(plan.order is not None for plan in plans)
+    return BulkRead(_checked(_mcap_batches(plan) for plan in plans),
+                    np.concatenate(orders) if needs_order else None)
+
+
+def _checked(sources) -> Iterator[MessageBatch]:
+    for source in sources:
+        for batch in source:
+            if batch.count and (batch.receive_ns.min() < 0
+                                or batch.receive_ns.max() > MAX_RECEIVE_NS):
+                raise BulkReadUnavailableError('impossible receive times')
+            yield batch
+
+
+def bulk_batches(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> list[MessageBatch]:
+    """Every message of ``topic`` as batches (each with its own buffer), in rosbags' order."""
+    bulk = bulk_read(layout, topic, rows_per_batch=rows_per_batch)
+    batches = [MessageBatch(b.receive_ns, b.buffer.copy(), b.offsets, b.lengths)
+               for b in bulk.batches]
+    if bulk.order is None:
+        return batches
+    buffers = [b.buffer[o:o + n].tobytes() for b in batches
+               for o, n in zip(b.offsets.tolist(), b.lengths.tolist(), strict=True)]
+    lengths = np.concatenate([b.lengths for b in batches])[bulk.order]
+    offsets = np.zeros(lengths.size, np.int64)
+    np.cumsum(lengths[:-1], out=offsets[1:])
+    receive = np.concatenate([b.receive_ns for b in batches])[bulk.order]
+    joined = b''.join(buffers[i] for i in bulk.order.tolist())
+    return [MessageBatch(receive, np.frombuffer(joined, np.uint8), offsets, lengths)]
 
 
 # -- sqlite3 ---------------------------------------------------------------------------------
 
-def _sqlite_batches(file: Path, topic: str, rows_per_batch: int) -> list[MessageBatch]:
+def _sqlite_batches(file: Path, topic: str, rows_per_batch: int) -> Iterator[MessageBatch]:
     # rosbags' own query (same plan, hence the same order of equal timestamps).
     query = ('SELECT messages.timestamp, messages.data FROM messages JOIN topics ON '
              'messages.topic_id=topics.id WHERE topics.name = ? ORDER BY timestamp')
-    batches = []
     try:
         connection = sqlite3.connect(f'{file.resolve().as_uri()}?mode=ro', uri=True)
     except sqlite3.Error as error:
@@ -98,14 +143,12 @@ def _sqlite_batches(file: Path, topic: str, rows_per_batch: int) -> list[Message
             lengths = np.fromiter(map(len, datas), np.int64, len(datas))
             offsets = np.zeros(len(datas), np.int64)
             np.cumsum(lengths[:-1], out=offsets[1:])
-            batches.append(MessageBatch(np.array(stamps, np.int64),
-                                        np.frombuffer(b''.join(datas), np.uint8),
-                                        offsets, lengths))
+            yield MessageBatch(np.array(stamps, np.int64),
+                               np.frombuffer(b''.join(datas), np.uint8), offsets, lengths)
     except (sqlite3.Error, OverflowError, TypeError) as error:
         raise BulkReadUnavailableError(str(error)) from None
     finally:
         connection.close()
-    return batches
 
 
 # -- MCAP ------------------------------------------------------------------------------------
@@ -185,39 +228,23 @@ def _mcap_summary(data: np.ndarray) -> tuple[dict[int, str], list[_ChunkIndex]]:
     return channels, chunks
 
 
-def _chunk_records(data: np.ndarray, chunk: _ChunkIndex) -> np.ndarray:
-    """The uncompressed records of a chunk: a view of the map, or the decompressed bytes."""
-    if data[chunk.start_offset] != _OP_CHUNK:
-        raise BulkReadUnavailableError('a chunk index points at no chunk')
-    body = _Cursor(data, chunk.start_offset + 9)
-    _start, _end, uncompressed_size, crc = body.take('<QQQI')
-    compression = body.string()
-    records_length = body.take('<Q')
-    if compression != chunk.compression or uncompressed_size != chunk.uncompressed_size \
-            or body.position + records_length > data.size:
-        raise BulkReadUnavailableError('a chunk does not match its index')
-    stored = data[body.position:body.position + records_length]
-    if compression:
-        try:
-            records = np.frombuffer(_DECOMPRESSORS[compression](stored.tobytes()), np.uint8)
-        except Exception as error:  # KeyError or the codec's own error type
-            raise BulkReadUnavailableError(f'chunk not decodable ({error})') from None
-    else:
-        records = stored
-    if records.size != uncompressed_size or (crc and zlib.crc32(records) != crc):
-        raise BulkReadUnavailableError('a chunk fails its size or CRC check')
-    return records
+@dataclasses.dataclass
+class _ChunkPlan:
+    chunk: _ChunkIndex
+    channels: list[tuple[int, np.ndarray, np.ndarray]]  # (channel, record starts, log times)
 
 
-def _gather(records: np.ndarray, starts: np.ndarray, offset: int, dtype: str) -> np.ndarray:
-    """The number of type ``dtype`` at ``starts + offset`` in ``records``, for every start."""
-    width = np.dtype(dtype).itemsize
-    return records[(starts + offset)[:, None] + np.arange(width)].view(dtype)[:, 0]
+@dataclasses.dataclass
+class _FilePlan:
+    file: Path
+    chunks: list[_ChunkPlan]
+    count: int
+    order: np.ndarray | None  # None: storage order is rosbags' order
 
 
-def _chunk_messages(data: np.ndarray, chunk: _ChunkIndex, channel: int,
-                    records: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Record starts (in ``records``) and log times of the channel's messages, file order."""
+def _message_index(data: np.ndarray, chunk: _ChunkIndex,
+                   channel: int) -> tuple[np.ndarray, np.ndarray]:
+    """Record starts (in the chunk's records, file order) and log times of a channel."""
     index_at = chunk.index_offsets[channel]
     if data[index_at] != _OP_MESSAGE_INDEX \
             or struct.unpack_from('<H', data, index_at + 9)[0] != channel:
@@ -225,72 +252,93 @@ def _chunk_messages(data: np.ndarray, chunk: _ChunkIndex, channel: int,
     count_bytes = struct.unpack_from('<I', data, index_at + 11)[0]
     entries = np.frombuffer(data[index_at + 15:index_at + 15 + count_bytes],
                             np.dtype([('time', '<u8'), ('offset', '<u8')]))
-    starts = np.sort(entries['offset'].astype(np.int64))
-    if starts.size == 0:
-        return starts, starts
-    if starts[-1] + _MESSAGE_HEAD > records.size:
-        raise BulkReadUnavailableError('a message index points past its chunk')
-    lengths = _gather(records, starts, 1, '<u8')
-    if np.any(records[starts] != _OP_MESSAGE) or np.any(lengths < _MESSAGE_HEAD - 9) \
-            or np.any(starts + 9 + lengths.astype(np.int64) > records.size) \
-            or np.any(_gather(records, starts, 9, '<u2') != channel):
-        raise BulkReadUnavailableError('a message record does not match its index')
-    return starts, _gather(records, starts, 15, '<u8')
+    by_position = np.argsort(entries['offset'], kind='stable')
+    return (entries['offset'][by_position].astype(np.int64),
+            entries['time'][by_position].astype(np.int64))
 
 
-def _mcap_batches(file: Path, topic: str) -> list[MessageBatch]:
+def _mcap_plan(file: Path, topic: str) -> _FilePlan:
+    """Pass 1, from the summary and message indexes only: where every message is, and in
+    which order rosbags yields them (by log time; ties by chunk, then place in the chunk)."""
     try:
         data = np.memmap(file, np.uint8, mode='r')
-    except (OSError, ValueError) as error:
-        raise BulkReadUnavailableError(str(error)) from None
-    try:
         channels, chunks = _mcap_summary(data)
-    except (struct.error, UnicodeDecodeError, IndexError) as error:
-        raise BulkReadUnavailableError(f'unreadable summary ({error})') from None
-    wanted = [identifier for identifier, name in channels.items() if name == topic]
-    parts, keys = [], []
-    try:
+        wanted = [identifier for identifier, name in channels.items() if name == topic]
+        plans, keys = [], []
         for chunk in sorted(chunks, key=lambda c: c.start_offset):
             present = [c for c in wanted if c in chunk.index_offsets]
-            if not present:
-                continue
-            records = _chunk_records(data, chunk)
-            for channel in present:
-                starts, times = _chunk_messages(data, chunk, channel, records)
-                if not starts.size:
-                    continue
-                lengths = _gather(records, starts, 1, '<u8').astype(np.int64) - 22
-                parts.append((times, records, starts + _MESSAGE_HEAD, lengths))
-                keys.append((times, chunk.start_offset, starts))
-    except (struct.error, UnicodeDecodeError, IndexError, KeyError) as error:
-        raise BulkReadUnavailableError(f'unreadable chunk ({error})') from None
-    if len(wanted) > 1 or _out_of_order(keys):
-        return [_reordered(parts, keys)]
-    return [MessageBatch(times.astype(np.int64), records, starts, lengths)
-            for times, records, starts, lengths in parts]
+            entries = [(c, *_message_index(data, chunk, c)) for c in present]
+            entries = [entry for entry in entries if entry[1].size]
+            if entries:
+                plans.append(_ChunkPlan(chunk, entries))
+                keys += [(times, chunk.start_offset, starts) for _c, starts, times in entries]
+    except (OSError, ValueError, struct.error, UnicodeDecodeError, IndexError) as error:
+        raise BulkReadUnavailableError(f'unreadable summary or index ({error})') from None
+    count = sum(times.size for times, _chunk, _starts in keys)
+    if len(wanted) <= 1 and not _out_of_order(keys):
+        return _FilePlan(file, plans, count, None)
+    times = np.concatenate([k[0] for k in keys])
+    chunk_of = np.concatenate([np.full(k[0].size, k[1], np.int64) for k in keys])
+    position = np.concatenate([k[2] for k in keys])
+    return _FilePlan(file, plans, count, np.lexsort((position, chunk_of, times)))
 
 
 def _out_of_order(keys) -> bool:
     """True unless log times rise (ties allowed) through every chunk and across chunks."""
     last = -1
     for times, _chunk, _starts in keys:
-        if times.size and (times[0] < last or np.any(np.diff(times.astype(np.int64)) < 0)):
+        if times[0] < last or np.any(np.diff(times) < 0):
             return True
-        last = int(times[-1]) if times.size else last
+        last = int(times[-1])
     return False
 
 
-def _reordered(parts, keys) -> MessageBatch:
-    """All messages in one batch, sorted as rosbags yields them: by log time, then chunk,
-    then position in the chunk (its per-chunk sort is stable and chunks merge by offset)."""
-    times = np.concatenate([k[0] for k in keys]).astype(np.int64)
-    chunk_of = np.concatenate([np.full(k[0].size, k[1], np.int64) for k in keys])
-    position = np.concatenate([k[2] for k in keys])
-    order = np.lexsort((position, chunk_of, times))
-    lengths = np.concatenate([p[3] for p in parts])
-    pieces = [records[start:start + length] for _t, records, starts, lengths_part in parts
-              for start, length in zip(starts.tolist(), lengths_part.tolist(), strict=True)]
-    joined = np.frombuffer(b''.join(p.tobytes() for p in pieces), np.uint8)
-    offsets = np.zeros(lengths.size, np.int64)
-    np.cumsum(lengths[:-1], out=offsets[1:])
-    return MessageBatch(times[order], joined, offsets[order], lengths[order])
+def _read_chunk_records(handle, chunk: _ChunkIndex, buffer: np.ndarray) -> np.ndarray:
+    """The uncompressed records of a chunk, read into ``buffer`` when they are stored plain
+    (one buffer for every chunk, so that it stays in the CPU caches), else decompressed."""
+    handle.seek(chunk.start_offset)
+    head = handle.read(9 + 28)
+    if len(head) < 37 or head[0] != _OP_CHUNK:
+        raise BulkReadUnavailableError('a chunk index points at no chunk')
+    _start, _end, uncompressed_size, crc = struct.unpack_from('<QQQI', head, 9)
+    length = struct.unpack('<I', handle.read(4))[0]
+    compression = handle.read(length).decode('utf-8')
+    records_length = struct.unpack('<Q', handle.read(8))[0]
+    if compression != chunk.compression or uncompressed_size != chunk.uncompressed_size:
+        raise BulkReadUnavailableError('a chunk does not match its index')
+    if compression:
+        try:
+            stored = handle.read(records_length)
+            records = np.frombuffer(_DECOMPRESSORS[compression](stored), np.uint8)
+        except Exception as error:  # KeyError or the codec's own error type
+            raise BulkReadUnavailableError(f'chunk not decodable ({error})') from None
+    else:
+        if buffer.size < records_length:
+            raise BulkReadUnavailableError('chunk larger than its buffer')
+        records = buffer[:records_length]
+        if handle.readinto(memoryview(records)) != records_length:
+            raise BulkReadUnavailableError('the file ends inside a chunk')
+    if records.size != uncompressed_size or (crc and zlib.crc32(records) != crc):
+        raise BulkReadUnavailableError('a chunk fails its size or CRC check')
+    return records
+
+
+def _mcap_batches(plan: _FilePlan) -> Iterator[MessageBatch]:
+    """Pass 2: each planned chunk read once, its records checked against the index."""
+    largest = max((c.chunk.uncompressed_size for c in plan.chunks if not c.chunk.compression),
+                  default=0)
+    buffer = np.empty(largest, np.uint8)
+    with plan.file.open('rb') as handle:
+        for chunk_plan in plan.chunks:
+            records = _read_chunk_records(handle, chunk_plan.chunk, buffer)
+            for channel, starts, times in chunk_plan.channels:
+                if starts[-1] + _MESSAGE_HEAD > records.size:
+                    raise BulkReadUnavailableError('a message index points past its chunk')
+                heads = _rows_of(records, starts, _MESSAGE_HEAD)
+                lengths = _column(heads, 1, '<u8').astype(np.int64)
+                if np.any(heads[:, 0] != _OP_MESSAGE) or np.any(lengths < 22) \
+                        or np.any(starts + 9 + lengths > records.size) \
+                        or np.any(_column(heads, 9, '<u2') != channel) \
+                        or np.any(_column(heads, 15, '<u8').astype(np.int64) != times):
+                    raise BulkReadUnavailableError('a message record does not match its index')
+                yield MessageBatch(times, records, starts + _MESSAGE_HEAD, lengths - 22)

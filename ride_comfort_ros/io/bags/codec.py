@@ -257,6 +257,8 @@ def _decode_same_size(block: np.ndarray, rows: np.ndarray, size: int, out: _Empt
     leftovers = []
     for flag, order in ((1, '<'), (0, '>')):  # encapsulation 0x0001 CDR_LE, 0x0000 CDR_BE
         same_order = (block[:, 0] == 0) & (block[:, 1] == flag)
+        if same_order.all():  # the usual case: no copy of the block
+            return _decode_one_order(block, rows, size, order, out)
         if same_order.any():
             chosen = np.flatnonzero(same_order)
             leftovers += _decode_one_order(block[chosen], rows[chosen], size, order, out)
@@ -271,7 +273,10 @@ def _decode_one_order(block: np.ndarray, rows: np.ndarray, size: int, order: str
     terminator = np.clip(_FRAME_START + string_length - 1, 0, size - 1)
     fits = ((string_length >= 1) & (4 + _align8(12 + string_length) == doubles_at)
             & (block[np.arange(rows.size), terminator] == 0))
-    good, block, string_length = rows[fits], block[fits], string_length[fits]
+    if not fits.all():
+        good, block, string_length = rows[fits], block[fits], string_length[fits]
+    else:
+        good = rows
     seconds = _column(block, 4, f'{order}i4').astype(np.int64)
     out.stamp_ns[good] = seconds * NS_PER_S + _column(block, 8, f'{order}u4')
     # Only angular_velocity .. linear_acceleration (doubles 13 to 27) are needed.

@@ -23,7 +23,7 @@ import itertools
 
 import numpy as np
 
-from ride_comfort_ros.io.bags.bulk import BulkReadUnavailableError, bulk_batches
+from ride_comfort_ros.io.bags.bulk import BulkReadUnavailableError, bulk_read
 from ride_comfort_ros.io.bags.codec import (
     DecodedImu,
     _decode_float64,
@@ -75,20 +75,36 @@ class _RawImu:
 def _read_decoded_imu(layout: _BagLayout, topic: str, status: _StreamStatus,
                       progress: ProgressCallback | None, expected: int | None) -> _RawImu:
     """The topic's messages decoded: in bulk from an intact bag, else message by message."""
-    try:
-        batches = bulk_batches(layout, topic, rows_per_batch=READ_BATCH)
-    except BulkReadUnavailableError:
-        return _read_decoded_imu_one_by_one(layout, topic, status, progress, expected)
     receive_parts, decoded_parts = [], []
     done = 0
-    for batch in batches:
-        receive_parts.append(batch.receive_ns)
-        decoded_parts.append(decode_imu_buffer(batch.buffer, batch.offsets, batch.lengths))
-        done += batch.count
-        if progress is not None:
-            progress(done, expected)
-    return _RawImu(np.concatenate(receive_parts) if receive_parts else np.zeros(0, np.int64),
-                   _concatenate_decoded(decoded_parts), done)
+    try:
+        bulk = bulk_read(layout, topic, rows_per_batch=READ_BATCH)
+        for batch in bulk.batches:  # each decoded before the next reuses its buffer
+            receive_parts.append(batch.receive_ns)
+            decoded_parts.append(decode_imu_buffer(batch.buffer, batch.offsets, batch.lengths))
+            done += batch.count
+            if progress is not None:
+                progress(done, expected)
+    except BulkReadUnavailableError:
+        return _read_decoded_imu_one_by_one(layout, topic, status, progress, expected)
+    receive = np.concatenate(receive_parts) if receive_parts else np.zeros(0, np.int64)
+    decoded = _concatenate_decoded(decoded_parts)
+    if bulk.order is not None:
+        receive, decoded = receive[bulk.order], _reordered(decoded, bulk.order)
+    return _RawImu(receive, decoded, done)
+
+
+def _reordered(decoded: DecodedImu, order: np.ndarray) -> DecodedImu:
+    """The rows of ``decoded`` in ``order``, frames numbered by their first appearance."""
+    frames = decoded.frame_index[order]
+    seen = frames[frames >= 0]
+    codes, first = np.unique(seen, return_index=True)
+    in_appearance = codes[np.argsort(first)]
+    renumber = np.full(len(decoded.frame_names) + 1, -1, np.intp)  # the last: for -1
+    renumber[in_appearance] = np.arange(in_appearance.size)
+    return DecodedImu(decoded.stamp_ns[order], decoded.accel[order], decoded.gyro[order],
+                      renumber[frames], tuple(decoded.frame_names[c] for c in in_appearance),
+                      decoded.decodable[order])
 
 
 def _read_decoded_imu_one_by_one(layout: _BagLayout, topic: str, status: _StreamStatus,
@@ -143,7 +159,10 @@ def _check_readable(layout: _BagLayout, topic: str, entry: _TopicEntry, read_cou
 
 def _sort_by_time(times: np.ndarray) -> tuple[np.ndarray, int, int]:
     """Order that sorts ``times`` (stable) without repeats, backward steps, repeats dropped."""
-    backward = int(np.count_nonzero(np.diff(times) < 0))
+    steps = np.diff(times)
+    if np.all(steps > 0):  # the usual case: already in order, nothing repeated
+        return np.arange(times.size), 0, 0
+    backward = int(np.count_nonzero(steps < 0))
     order = np.argsort(times, kind='stable')
     repeated = np.concatenate(([False], np.diff(times[order]) == 0))
     return order[~repeated], backward, int(np.count_nonzero(repeated))
