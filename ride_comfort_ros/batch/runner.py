@@ -173,8 +173,7 @@ def _run_dask(items: list[InputFile], settings: BatchSettings, scheduler, evalua
     client = Client(scheduler, timeout=CONNECT_TIMEOUT_S) if own_client else scheduler
     pending = {}
     try:
-        tasks = client.map(evaluate, items, settings=settings, pure=False,
-                           key=[f'ride-comfort-{index}' for index in range(len(items))])
+        tasks = client.map(evaluate, items, settings=settings, pure=False)
         pending = dict(zip(tasks, items, strict=True))
         for task in as_completed(tasks):
             item = pending.pop(task)

@@ -3,8 +3,9 @@
 FILE is a CSV with a header ``t,ax,ay,az`` (s, m/s²; x longitudinal, y lateral, z vertical; t
 may be left out when ``--rate`` is given), or a rosbag2 bag (a directory with metadata.yaml, or
 its .db3 / .mcap file) whose ``--topic`` carries sensor_msgs/Imu (by default the bag's only Imu
-topic). Without ``--json`` a readable table is printed; with it, one JSON object in the layout of
-:func:`ride_comfort_ros.comfort.evaluate.evaluate_record`, plus ``input``.
+topic, or /imu among several). Without ``--json`` a readable table is printed; with it, one
+JSON object in the layout of :func:`ride_comfort_ros.comfort.evaluate.evaluate_record`, plus
+``input``.
 """
 
 import argparse
@@ -35,7 +36,8 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument('file', metavar='FILE',
                         help='CSV with header t,ax,ay,az (m/s²), or a rosbag2 bag')
     parser.add_argument('--topic',
-                        help='Imu topic when FILE is a bag (default: its only Imu topic)')
+                        help='Imu topic when FILE is a bag (default: its only Imu topic, '
+                             'or /imu among several)')
     parser.add_argument('--json', action='store_true', help='print one JSON object')
     parser.add_argument('--rate', type=float, metavar='HZ',
                         help='sample rate when the file has no t column')
@@ -102,14 +104,20 @@ def _progress_printer(enabled: bool):
     return show
 
 
+DEFAULT_TOPIC = '/imu'
+
+
 def only_imu_topic(path: str) -> str:
-    """The bag's one sensor_msgs/Imu topic; an error naming them when there are several."""
+    """The bag's one sensor_msgs/Imu topic; with several, /imu if it is one of them (the
+    default before), else an error naming them."""
     from ride_comfort_ros.io.bags import IMU_TYPE, list_topics
 
     topics = list_topics(path)
     imu = [name for name, kind in topics.items() if kind == IMU_TYPE]
     if len(imu) == 1:
         return imu[0]
+    if DEFAULT_TOPIC in imu:
+        return DEFAULT_TOPIC
     if imu:
         raise UsageError(f'{path} has {len(imu)} Imu topics ({", ".join(imu)}): choose one '
                          'with --topic (or evaluate them all with ride-comfort batch)')

@@ -143,11 +143,15 @@ def test_topic_option_picks_one_stream(fleet, tmp_path):
     assert [row['topic'] for row in rows(report.records)] == ['/cabin/imu']
 
 
-def test_evaluate_takes_the_only_imu_topic_and_asks_when_there_are_several(fleet, capsys):
-    only = evaluate_alone(capsys, fleet / 'bags' / 'odometry')
-    assert only['input.topic'] == '/imu'
-    assert main(['evaluate', str(fleet / 'bags' / 'two_imus')]) == 2
-    assert '2 Imu topics (/cabin/imu, /imu)' in capsys.readouterr().err
+def test_evaluate_takes_the_only_imu_topic_and_asks_when_there_are_several(fleet, tmp_path,
+                                                                          capsys):
+    write_bag(tmp_path / 'one', seconds=30.0, imu_topics=('/vehicle/accel',))
+    assert evaluate_alone(capsys, tmp_path / 'one')['input.topic'] == '/vehicle/accel'
+    # among several, /imu stays the default it was
+    assert evaluate_alone(capsys, fleet / 'bags' / 'two_imus')['input.topic'] == '/imu'
+    write_bag(tmp_path / 'two', seconds=30.0, imu_topics=('/front', '/rear'))
+    assert main(['evaluate', str(tmp_path / 'two')]) == 2
+    assert '2 Imu topics (/front, /rear)' in capsys.readouterr().err
 
 
 def test_rerun_skips_what_is_done_and_force_starts_over(fleet, tmp_path):
