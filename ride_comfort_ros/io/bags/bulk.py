@@ -11,7 +11,7 @@ message:
   channel sits in its chunk; an uncompressed chunk is read through a memory map of the file
   (no copy), a compressed one is decompressed once. Message records are checked against the
   index (opcode, channel, bounds) and the chunk's CRC is verified as ``rosbags`` does.
-- sqlite3: one query per storage file, fetched in large batches.
+- sqlite3: one query per storage file (through apsw), fetched in large batches.
 
 The messages come in the order ``rosbags`` yields them (MCAP: by log time, ties in file order;
 sqlite3: ``ORDER BY timestamp``), so that what the readers count (backward steps, repeats) is
@@ -25,8 +25,8 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 import dataclasses
+import itertools
 from pathlib import Path
-import sqlite3
 import struct
 import zlib
 
@@ -127,25 +127,27 @@ def bulk_batches(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> list
 # -- sqlite3 ---------------------------------------------------------------------------------
 
 def _sqlite_batches(file: Path, topic: str, rows_per_batch: int) -> Iterator[MessageBatch]:
+    """Batches of rows through apsw (about twice as fast per row as the sqlite3 module)."""
+    import apsw
+
     # rosbags' own query (same plan, hence the same order of equal timestamps).
     query = ('SELECT messages.timestamp, messages.data FROM messages JOIN topics ON '
              'messages.topic_id=topics.id WHERE topics.name = ? ORDER BY timestamp')
     try:
-        connection = sqlite3.connect(f'{file.resolve().as_uri()}?mode=ro', uri=True)
-    except sqlite3.Error as error:
+        connection = apsw.Connection(str(file), flags=apsw.SQLITE_OPEN_READONLY)
+    except apsw.Error as error:
         raise BulkReadUnavailableError(str(error)) from None
     try:
         cursor = connection.execute(query, (topic,))
-        while rows := cursor.fetchmany(rows_per_batch):
+        while rows := list(itertools.islice(cursor, rows_per_batch)):
             stamps, datas = zip(*rows, strict=True)
-            if not all(isinstance(data, bytes) for data in datas):
-                raise BulkReadUnavailableError('a message without data')
+            joined = b''.join(datas)  # TypeError for a NULL or text value: not a message
             lengths = np.fromiter(map(len, datas), np.int64, len(datas))
             offsets = np.zeros(len(datas), np.int64)
             np.cumsum(lengths[:-1], out=offsets[1:])
-            yield MessageBatch(np.array(stamps, np.int64),
-                               np.frombuffer(b''.join(datas), np.uint8), offsets, lengths)
-    except (sqlite3.Error, OverflowError, TypeError) as error:
+            yield MessageBatch(np.array(stamps, np.int64), np.frombuffer(joined, np.uint8),
+                               offsets, lengths)
+    except (apsw.Error, OverflowError, TypeError) as error:
         raise BulkReadUnavailableError(str(error)) from None
     finally:
         connection.close()
