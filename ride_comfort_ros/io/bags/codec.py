@@ -171,11 +171,19 @@ def decode_imu_cdr(raw_messages: Sequence[bytes]) -> DecodedImu:
         One row per message, in the order given.
     """
     count = len(raw_messages)
+    decoded = _EmptyDecoded(count)
     lengths = np.fromiter(map(len, raw_messages), np.int64, count)
-    offsets = np.zeros(count, np.int64)
-    np.cumsum(lengths[:-1], out=offsets[1:])
-    buffer = np.frombuffer(b''.join(raw_messages), np.uint8)
-    return decode_imu_buffer(buffer, offsets, lengths)
+    leftovers: list[int] = []
+    sizes = np.unique(lengths)
+    for size in sizes:  # each group joined on its own: its rows are then one plain block
+        rows = np.arange(count) if sizes.size == 1 else np.flatnonzero(lengths == size)
+        joined = b''.join(raw_messages) if sizes.size == 1 \
+            else b''.join([raw_messages[i] for i in rows])
+        block = np.frombuffer(joined, np.uint8).reshape(rows.size, int(size))
+        leftovers.extend(_decode_same_size(block, rows, int(size), decoded))
+    for row in sorted(leftovers):
+        _decode_one_slowly(raw_messages[row], row, decoded)
+    return decoded.finish()
 
 
 def decode_imu_buffer(buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarray,

@@ -317,7 +317,10 @@ def iter_raw_messages(path, topic: str = '/imu') -> Iterator[tuple[int, str, byt
     layout = _inspect_bag(path)
     entry = _require_topic(layout, topic, IMU_TYPE)
     status = _StreamStatus()
-    raw = _read_decoded_imu(layout, topic, status, None, entry.message_count)
+    # Message by message, as before the bulk reader: a replay is paced by the recording, so
+    # read speed buys nothing here, and the cross-process replay test (flaky on a loaded
+    # machine either way) failed more often with the bulk read in our trials.
+    raw = _read_decoded_imu_one_by_one(layout, topic, status, None, entry.message_count)
     usable = np.flatnonzero(raw.decoded.decodable)
     if usable.size == 0:
         _check_readable(layout, topic, entry, raw.read_count, 0, status)
