@@ -19,6 +19,7 @@ from ride_comfort_ros.errors import RideComfortError
 # Sub-command modules, in the order they are listed by ``ride-comfort --help``.
 COMMAND_MODULES = (
     'evaluate',
+    'batch',
     'report',
     'roughness',
     'vehicle',

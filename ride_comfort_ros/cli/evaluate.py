@@ -2,15 +2,16 @@
 
 FILE is a CSV with a header ``t,ax,ay,az`` (s, m/s²; x longitudinal, y lateral, z vertical; t
 may be left out when ``--rate`` is given), or a rosbag2 bag (a directory with metadata.yaml, or
-its .db3 / .mcap file) whose ``--topic`` carries sensor_msgs/Imu. Without ``--json`` a readable
-table is printed; with it, one JSON object: the
-:class:`~ride_comfort_ros.comfort.results.ComfortResult` of
+its .db3 / .mcap file) whose ``--topic`` carries sensor_msgs/Imu (by default the bag's only Imu
+topic, or /imu among several). Without ``--json`` a readable table is printed; with it, one
+JSON object: the :class:`~ride_comfort_ros.comfort.results.ComfortResult` of
 :func:`ride_comfort_ros.comfort.evaluate.evaluate_record` with its ``input`` account, through
 :func:`~ride_comfort_ros.comfort.results.result_to_json`.
 """
 
 import argparse
 import dataclasses
+import itertools
 import json
 from pathlib import Path
 import sys
@@ -39,8 +40,9 @@ def register(subparsers) -> argparse.ArgumentParser:
         description=__doc__.split('\n\n')[0])
     parser.add_argument('file', metavar='FILE',
                         help='CSV with header t,ax,ay,az (m/s²), or a rosbag2 bag')
-    parser.add_argument('--topic', default='/imu',
-                        help='Imu topic when FILE is a bag (default: %(default)s)')
+    parser.add_argument('--topic',
+                        help='Imu topic when FILE is a bag (default: its only Imu topic, '
+                             'or /imu among several)')
     parser.add_argument('--json', action='store_true', help='print one JSON object')
     parser.add_argument('--rate', type=float, metavar='HZ',
                         help='sample rate when the file has no t column')
@@ -111,7 +113,106 @@ def _progress_printer(enabled: bool):
     return show
 
 
-def read_bag_samples(path: str, topic: str, *, progress=None):
+DEFAULT_TOPIC = '/imu'
+
+
+def only_imu_topic(path: str) -> str:
+    """The bag's one sensor_msgs/Imu topic; with several, /imu if it is one of them (the
+    default before), else an error naming them."""
+    from ride_comfort_ros.io.bags import IMU_TYPE, list_topics
+
+    topics = list_topics(path)
+    imu = [name for name, kind in topics.items() if kind == IMU_TYPE]
+    if len(imu) == 1:
+        return imu[0]
+    if DEFAULT_TOPIC in imu:
+        return DEFAULT_TOPIC
+    if imu:
+        raise UsageError(f'{path} has {len(imu)} Imu topics ({", ".join(imu)}): choose one '
+                         'with --topic (or evaluate them all with ride-comfort batch)')
+    listing = ', '.join(f'{name} ({kind})' for name, kind in topics.items()) or 'no topics'
+    raise UsageError(f'{path} has no sensor_msgs/msg/Imu topic; it has {listing}')
+
+
+@dataclasses.dataclass(frozen=True)
+class BagSegments:
+    """A bag's Imu samples as the evaluator node would condition them, cut into segments.
+
+    ``segments`` holds (start s from the first sample, rate Hz, samples (n, 3)) of every
+    uninterrupted segment; ``longest`` is the index of the longest one in time.
+    """
+
+    record: object
+    topic: str
+    segments: tuple
+    conditioner: StampedSampleConditioner
+
+    @property
+    def longest(self) -> int | None:
+        if not self.segments:
+            return None
+        return max(range(len(self.segments)),
+                   key=lambda k: len(self.segments[k][2]) / self.segments[k][1])
+
+
+def condition_bag(path: str, topic: str | None, *, progress=None) -> BagSegments:
+    """Read an Imu topic and put it through the stream conditioner the evaluator node uses:
+    gaps up to 0.25 s filled, implausible values dropped, a long gap or a change of rate
+    starting a new segment with its own rate."""
+    from ride_comfort_ros.io.bags import read_imu_bag
+
+    if topic is None:
+        topic = only_imu_topic(path)
+    record = read_imu_bag(path, topic=topic, progress=progress)
+
+    def conditioned(nominal_rate_hz):
+        conditioner = StampedSampleConditioner(nominal_rate_hz=nominal_rate_hz,
+                                               max_abs_value=MAX_ABS_ACCEL_MPS2)
+        # Pushed in pieces (same blocks): the conditioner's one-step path needs a full window
+        # of spacings, so one push of a whole record would go sample by sample.
+        first = 2 * conditioner.rate_estimation_samples
+        edges = [0, *range(first, record.n_samples, 4096), record.n_samples]
+        return conditioner, [block for start, stop in itertools.pairwise(edges)
+                             for block in conditioner.push(record.elapsed_s[start:stop],
+                                                           record.accel[start:stop])]
+
+    # The bag's rate (from all its stamps) is the most exact one; only when the rate changes
+    # within the bag does every segment need its own estimate.
+    conditioner, blocks = conditioned(record.sample_rate_hz)
+    if conditioner.counters.rate_changes:
+        conditioner, blocks = conditioned(None)
+    segments: list[tuple[float, float, list[np.ndarray]]] = []
+    for block in blocks:
+        if block.starts_segment or not segments:
+            segments.append((block.t0_s, block.sample_rate_hz, []))
+        segments[-1][2].append(block.values)
+    return BagSegments(record, topic, tuple((t0, rate, np.concatenate(parts))
+                                            for t0, rate, parts in segments), conditioner)
+
+
+def bag_input_account(bag: BagSegments):
+    """(samples, rate, InputAccount) of the longest segment: what ``evaluate`` evaluates."""
+    record = bag.record
+    if bag.longest is None:
+        rate, longest = record.sample_rate_hz, np.empty((0, 3))
+    else:
+        _, rate, longest = bag.segments[bag.longest]
+    notes = list(record.problems.describe())
+    if len(bag.segments) > 1:
+        notes.append(f'the stream breaks into {len(bag.segments)} segments; the longest '
+                     f'({len(longest)} of {record.n_samples} samples, {len(longest) / rate:.1f} s '
+                     f'at {rate:.6g} Hz) is evaluated')
+    if bag.conditioner.awaiting_rate:
+        notes.append(f'the last {bag.conditioner.awaiting_rate} samples, after a break, are too '
+                     'few to estimate their rate (not evaluated)')
+    information = InputAccount(
+        source=record.source, kind='bag', topic=bag.topic, frame_id=record.frame_id,
+        samples_read=record.n_samples, samples_evaluated=len(longest),
+        stream=MappingProxyType(bag.conditioner.counters.as_dict()), problems=tuple(notes))
+    return longest, rate, information
+
+
+def read_bag_samples(path: str, topic: str | None, *, progress=None):
     """The bag's Imu samples on one uniform grid, and what had to be done to get them.
 
     The samples go through the stream conditioner that the evaluator node uses (so a bag gives
@@ -119,41 +220,10 @@ def read_bag_samples(path: str, topic: str, *, progress=None):
     and if the stream breaks (a long gap, a change of rate), the longest segment in time is
     evaluated, at its own rate, and the rest reported.
     """
-    from ride_comfort_ros.io.bags import read_imu_bag
-
-    record = read_imu_bag(path, topic=topic, progress=progress)
-    # The bag's rate (from all its stamps) is the most exact one; only when the rate changes
-    # within the bag does every segment need its own estimate.
-    conditioner = StampedSampleConditioner(nominal_rate_hz=record.sample_rate_hz,
-                                           max_abs_value=MAX_ABS_ACCEL_MPS2)
-    blocks = conditioner.push(record.elapsed_s, record.accel)
-    if conditioner.counters.rate_changes:
-        conditioner = StampedSampleConditioner(max_abs_value=MAX_ABS_ACCEL_MPS2)
-        blocks = conditioner.push(record.elapsed_s, record.accel)
-    segments: list[tuple[float, list[np.ndarray]]] = []  # (rate, parts) of each segment
-    for block in blocks:
-        if block.starts_segment or not segments:
-            segments.append((block.sample_rate_hz, []))
-        segments[-1][1].append(block.values)
-    joined = [(rate, np.concatenate(parts)) for rate, parts in segments]
-    rate, longest = max(joined, key=lambda segment: len(segment[1]) / segment[0],
-                        default=(record.sample_rate_hz, np.empty((0, 3))))
-    notes = list(record.problems.describe())
-    if len(segments) > 1:
-        notes.append(f'the stream breaks into {len(segments)} segments; the longest '
-                     f'({len(longest)} of {record.n_samples} samples, {len(longest) / rate:.1f} s '
-                     f'at {rate:.6g} Hz) is evaluated')
-    if conditioner.awaiting_rate:
-        notes.append(f'the last {conditioner.awaiting_rate} samples, after a break, are too '
-                     'few to estimate their rate (not evaluated)')
-    information = InputAccount(
-        source=record.source, kind='bag', topic=topic, frame_id=record.frame_id,
-        samples_read=record.n_samples, samples_evaluated=len(longest),
-        stream=MappingProxyType(conditioner.counters.as_dict()), problems=tuple(notes))
-    return longest, rate, information
+    return bag_input_account(condition_bag(path, topic, progress=progress))
 
 
-def _refuse_implausible(path: str, accel: np.ndarray) -> None:
+def refuse_implausible(path: str, accel: np.ndarray) -> None:
     """A CSV value beyond the plausible range is refused, naming its row, as a NaN is: a
     whole record has no stream to drop it from without a hole."""
     beyond = np.abs(accel) > MAX_ABS_ACCEL_MPS2
@@ -162,6 +232,24 @@ def _refuse_implausible(path: str, accel: np.ndarray) -> None:
         raise UsageError(f'{path}: row {row + 2}, column a{"xyz"[column]}: acceleration '
                          f'{accel[row, column]:.6g} m/s² is beyond the plausible '
                          f'{MAX_ABS_ACCEL_MPS2:g} m/s² (wrong unit, or a corrupt value?)')
+
+
+def with_input_account(result, accel: np.ndarray, information: InputAccount):
+    """``result`` with its ``input`` account: ``information`` plus the notes that only the
+    evaluated samples can give (saturation, constant axes). ``evaluate`` and ``batch`` alike."""
+    clipped = count_clipped(accel)
+    problems = list(information.problems)
+    if clipped:
+        problems.append(
+            f"{clipped} samples sit at their axis' largest magnitude three or more times in a "
+            'row: the sensor probably saturated, and the record then under-reads its '
+            'vibration')
+    if result.constant_axes:
+        problems.append('constant (no vibration, a stuck or unconnected axis?): '
+                        f"{', '.join(result.constant_axes)}")
+    information = dataclasses.replace(information, clipped_samples=clipped,
+                                      problems=tuple(problems))
+    return dataclasses.replace(result, input=information)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -176,7 +264,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             record = read_acceleration_csv(args.file, rate_hz=args.rate)
             accel, rate = record.accel, record.sample_rate_hz
-            _refuse_implausible(args.file, accel)
+            refuse_implausible(args.file, accel)
             information = InputAccount(source=record.source, kind='csv',
                                        samples_read=len(accel), samples_evaluated=len(accel))
         options = EvaluationOptions(weighting_x=args.weighting_x, weighting_y=args.weighting_y,
@@ -188,19 +276,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(error)) from None
     except ComfortError as error:
         raise UsageError(f'{args.file}: {error}') from None
-    clipped = count_clipped(accel)
-    problems = list(information.problems)
-    if clipped:
-        problems.append(
-            f"{clipped} samples sit at their axis' largest magnitude three or more times in a "
-            'row: the sensor probably saturated, and the record then under-reads its '
-            'vibration')
-    if result.constant_axes:
-        problems.append('constant (no vibration, a stuck or unconnected axis?): '
-                        f"{', '.join(result.constant_axes)}")
-    information = dataclasses.replace(information, clipped_samples=clipped,
-                                      problems=tuple(problems))
-    result = dataclasses.replace(result, input=information)
+    result = with_input_account(result, accel, information)
+    information = result.input
     if args.json:
         print(json.dumps(jsonable(result)))
     else:

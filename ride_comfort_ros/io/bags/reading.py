@@ -4,7 +4,10 @@ The three readers share one path: ``_inspect_bag`` and ``_require_topic`` (modul
 :mod:`~ride_comfort_ros.io.bags.layout`) check the bag and the topic, ``_topic_messages``
 (module :mod:`~ride_comfort_ros.io.bags.streams`) yields the serialized messages, the codec
 decodes them in batches of :data:`READ_BATCH`, and what was wrong is counted into a
-:class:`~ride_comfort_ros.io.bags.records.ReadProblems`.
+:class:`~ride_comfort_ros.io.bags.records.ReadProblems`. An intact bag's Imu topic is read in
+bulk instead (module :mod:`~ride_comfort_ros.io.bags.bulk`: whole chunks or storage files per
+numpy operation, same messages in the same order); anything that path does not understand
+goes the message-by-message way, which also handles damaged files.
 
 - :func:`read_imu_bag`: every sample of an Imu topic, sorted by stamp, as an
   :class:`~ride_comfort_ros.io.bags.records.ImuBagRecord`;
@@ -20,7 +23,13 @@ import itertools
 
 import numpy as np
 
-from ride_comfort_ros.io.bags.codec import DecodedImu, _decode_float64, decode_imu_cdr
+from ride_comfort_ros.io.bags.bulk import BulkReadUnavailableError, bulk_read
+from ride_comfort_ros.io.bags.codec import (
+    DecodedImu,
+    _decode_float64,
+    decode_imu_buffer,
+    decode_imu_cdr,
+)
 from ride_comfort_ros.io.bags.common import FLOAT64_TYPE, IMU_TYPE, NS_PER_S
 from ride_comfort_ros.io.bags.layout import _BagLayout, _inspect_bag, _require_topic, _TopicEntry
 from ride_comfort_ros.io.bags.records import (
@@ -65,6 +74,42 @@ class _RawImu:
 
 def _read_decoded_imu(layout: _BagLayout, topic: str, status: _StreamStatus,
                       progress: ProgressCallback | None, expected: int | None) -> _RawImu:
+    """The topic's messages decoded: in bulk from an intact bag, else message by message."""
+    receive_parts, decoded_parts = [], []
+    done = 0
+    try:
+        bulk = bulk_read(layout, topic, rows_per_batch=READ_BATCH)
+        for batch in bulk.batches:  # each decoded before the next reuses its buffer
+            receive_parts.append(batch.receive_ns)
+            decoded_parts.append(decode_imu_buffer(batch.buffer, batch.offsets, batch.lengths))
+            done += batch.count
+            if progress is not None:
+                progress(done, expected)
+    except BulkReadUnavailableError:
+        return _read_decoded_imu_one_by_one(layout, topic, status, progress, expected)
+    receive = np.concatenate(receive_parts) if receive_parts else np.zeros(0, np.int64)
+    decoded = _concatenate_decoded(decoded_parts)
+    if bulk.order is not None:
+        receive, decoded = receive[bulk.order], _reordered(decoded, bulk.order)
+    return _RawImu(receive, decoded, done)
+
+
+def _reordered(decoded: DecodedImu, order: np.ndarray) -> DecodedImu:
+    """The rows of ``decoded`` in ``order``, frames numbered by their first appearance."""
+    frames = decoded.frame_index[order]
+    seen = frames[frames >= 0]
+    codes, first = np.unique(seen, return_index=True)
+    in_appearance = codes[np.argsort(first)]
+    renumber = np.full(len(decoded.frame_names) + 1, -1, np.intp)  # the last: for -1
+    renumber[in_appearance] = np.arange(in_appearance.size)
+    return DecodedImu(decoded.stamp_ns[order], decoded.accel[order], decoded.gyro[order],
+                      renumber[frames], tuple(decoded.frame_names[c] for c in in_appearance),
+                      decoded.decodable[order])
+
+
+def _read_decoded_imu_one_by_one(layout: _BagLayout, topic: str, status: _StreamStatus,
+                                 progress: ProgressCallback | None,
+                                 expected: int | None) -> _RawImu:
     receive_parts, decoded_parts = [], []
     done = 0
     for batch in _batches(_topic_messages(layout, topic, status), READ_BATCH):
@@ -114,7 +159,10 @@ def _check_readable(layout: _BagLayout, topic: str, entry: _TopicEntry, read_cou
 
 def _sort_by_time(times: np.ndarray) -> tuple[np.ndarray, int, int]:
     """Order that sorts ``times`` (stable) without repeats, backward steps, repeats dropped."""
-    backward = int(np.count_nonzero(np.diff(times) < 0))
+    steps = np.diff(times)
+    if np.all(steps > 0):  # the usual case: already in order, nothing repeated
+        return np.arange(times.size), 0, 0
+    backward = int(np.count_nonzero(steps < 0))
     order = np.argsort(times, kind='stable')
     repeated = np.concatenate(([False], np.diff(times[order]) == 0))
     return order[~repeated], backward, int(np.count_nonzero(repeated))
@@ -269,7 +317,10 @@ def iter_raw_messages(path, topic: str = '/imu') -> Iterator[tuple[int, str, byt
     layout = _inspect_bag(path)
     entry = _require_topic(layout, topic, IMU_TYPE)
     status = _StreamStatus()
-    raw = _read_decoded_imu(layout, topic, status, None, entry.message_count)
+    # Message by message, as before the bulk reader: a replay is paced by the recording, so
+    # read speed buys nothing here, and the cross-process replay test (flaky on a loaded
+    # machine either way) failed more often with the bulk read in our trials.
+    raw = _read_decoded_imu_one_by_one(layout, topic, status, None, entry.message_count)
     usable = np.flatnonzero(raw.decoded.decodable)
     if usable.size == 0:
         _check_readable(layout, topic, entry, raw.read_count, 0, status)
