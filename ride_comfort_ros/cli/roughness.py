@@ -35,7 +35,10 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument('--speed', type=float, help='vehicle speed, km/h (>= 0)')
     parser.add_argument('--duration', type=float, help='duration, s (>= 0)')
     parser.add_argument('--rate', type=float, help='sample rate, Hz (>= 2 n_max V)')
-    parser.add_argument('--csv', help="output CSV file ('-' for standard output)")
+    parser.add_argument('--csv', help="output CSV file ('-' for standard output); it must not "
+                                      "exist unless --force")
+    parser.add_argument('--force', action='store_true',
+                        help='overwrite an existing --csv file')
     parser.add_argument('--seed', type=int, default=0, help='random seed (>= 0, default 0)')
     parser.add_argument('--with-velocity', action='store_true',
                         help='also write the time derivative of each channel (<name>_dot, m/s)')
@@ -63,9 +66,14 @@ def run(args: argparse.Namespace) -> int:
     if args.csv == '-':
         _write_csv(sys.stdout, generator, total, with_velocity=args.with_velocity)
     else:
+        # 'x' refuses an existing file atomically: a recording is never overwritten by accident.
+        mode = 'w' if args.force else 'x'
         try:
-            with Path(args.csv).open('w', encoding='utf-8', newline='') as stream:
+            with Path(args.csv).open(mode, encoding='utf-8', newline='') as stream:
                 _write_csv(stream, generator, total, with_velocity=args.with_velocity)
+        except FileExistsError:
+            raise UsageError(f'{args.csv!r} exists: choose another --csv or add --force '
+                             'to overwrite it') from None
         except OSError as error:
             raise UsageError(f'cannot write {args.csv!r}: {error.strerror}') from None
     return 0

@@ -85,3 +85,15 @@ def test_the_rate_error_names_the_highest_frequency_of_the_band(tmp_path):
 def test_missing_arguments_are_named(tmp_path):
     with pytest.raises(UsageError, match='missing --duration, --rate'):
         run(['--profile', 'iso8608_B', '--speed', '10', '--csv', str(tmp_path / 'x.csv')])
+
+
+def test_an_existing_csv_is_refused_unless_force(tmp_path):
+    out = tmp_path / 'recording.csv'
+    out.write_text('a real recording\n')
+    argv = ['--profile', 'fra_class_5', '--speed', '60', '--duration', '1', '--rate', '100',
+            '--csv', str(out)]
+    with pytest.raises(UsageError, match='exists.*--force'):
+        run(argv)
+    assert out.read_text() == 'a real recording\n'
+    assert run([*argv, '--force']) == 0
+    assert read_csv(out)[0] == ['t', 'left_z', 'right_z', 'alignment_y']
