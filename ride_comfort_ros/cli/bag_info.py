@@ -8,6 +8,7 @@ storage, lost, repeated or backward stamps, undecodable or non-finite samples).
 import json
 
 from ride_comfort_ros.io.bags import bag_summary
+from ride_comfort_ros.io.errors import BagUnreadableError
 
 
 def register(subparsers) -> None:
@@ -25,8 +26,15 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    """Print the summary of ``args.bag``; bag errors propagate as one-line ValueErrors."""
+    """Print the summary of ``args.bag``; bag errors propagate as one-line ValueErrors.
+
+    An Imu topic whose messages cannot be read at all (storage missing, empty or not MCAP /
+    SQLite) is a BagUnreadableError: one line and exit status 2, not a summary and exit 0.
+    """
     summary = bag_summary(args.bag)
+    unreadable = [imu['error'] for imu in summary['imu'].values() if 'error' in imu]
+    if unreadable:
+        raise BagUnreadableError('; '.join(unreadable))
     if args.json:
         print(json.dumps(summary, indent=2))
     else:

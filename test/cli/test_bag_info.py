@@ -72,3 +72,23 @@ def test_a_path_that_is_not_a_bag_is_a_one_line_value_error(tmp_path):
         run_bag_info([str(tmp_path)])
     assert str(tmp_path) in str(raised.value)
     assert '\n' not in str(raised.value)
+
+
+@pytest.mark.parametrize('damage', ['zeros', 'empty', 'missing'])
+def test_an_unreadable_bag_is_one_line_and_exit_status_2(bag, tmp_path, damage, capsys):
+    from ride_comfort_ros.cli import main
+    broken = tmp_path / damage
+    shutil.copytree(bag, broken)
+    storage = next(broken.glob('*.mcap'))
+    if damage == 'zeros':
+        storage.write_bytes(bytes(storage.stat().st_size))
+    elif damage == 'empty':
+        storage.write_bytes(b'')
+    else:
+        storage.unlink()
+    assert main(['bag-info', str(broken)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ''
+    error_lines = captured.err.splitlines()
+    assert len(error_lines) == 1
+    assert "no message of topic '/imu' could be read" in error_lines[0]
