@@ -24,6 +24,7 @@ from ride_comfort_ros.comfort.errors import ComfortError
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions, evaluate_record
 from ride_comfort_ros.comfort.metrics import K_PRESETS
 from ride_comfort_ros.comfort.results import ComfortResult, InputAccount
+from ride_comfort_ros.comfort.scales import en12299_mean_comfort_label, label_safe_text
 from ride_comfort_ros.comfort.sperling import VARIANTS
 from ride_comfort_ros.comfort.weighting import WEIGHTING_NAMES
 from ride_comfort_ros.io.csv_records import RecordFileError, read_acceleration_csv
@@ -58,11 +59,13 @@ def register(subparsers) -> argparse.ArgumentParser:
     return parser
 
 
-def _number(value, unit: str = '') -> str:
+def _number(value, unit: str = '', label_of=None) -> str:
     if value is None:
         return '-'
     if isinstance(value, bool):
         return 'yes' if value else 'no'
+    if label_of is not None:  # a value shown beside its class: never rounded into another
+        return f'{label_safe_text(value, label_of)}{unit}'
     return f'{value:.4g}{unit}'
 
 
@@ -91,7 +94,8 @@ def format_table(result: ComfortResult) -> str:
                   f'{_number(sp.das.lateral)} ({sp.das.half_waves.lateral} half-waves)']
     en = result.en12299
     short = ' (record shorter than 5 min: whole record)' if en.short_record else ''
-    lines += [f"EN 12299 N_MV: {_number(en.n_mv)} ({en.comfort or '-'}){short}"]
+    n_mv = _number(en.n_mv, label_of=en12299_mean_comfort_label)
+    lines += [f"EN 12299 N_MV: {n_mv} ({en.comfort or '-'}){short}"]
     return '\n'.join(lines)
 
 

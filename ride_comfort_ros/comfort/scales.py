@@ -111,3 +111,22 @@ def en12299_mean_comfort_label(n_mv: float | None) -> str | None:
 def en12299_continuous_comfort_label(c_c_mps2: float | None) -> str | None:
     """EN 12299 class of a continuous comfort value C_c (m/s²)."""
     return _class_label(c_c_mps2, EN12299_CONTINUOUS_COMFORT)
+
+
+def label_safe_text(value: float, label_of, digits: int = 4) -> str:
+    """``value`` with ``digits`` significant digits, or as many more as it takes for the
+    printed number to fall in the same class as ``value`` (``label_of`` gives the class).
+
+    Rounding may otherwise carry a value onto or across a class boundary without a word:
+    N_MV 4.99996 printed as "5" beside the label of 4-5. Trailing zeros are kept ("6.000",
+    not "6"), so the printed precision is visible.
+    """
+    value = float(value)
+    if not math.isfinite(value):
+        return str(value)
+    wanted = label_of(value)
+    for places in range(digits, 18):  # 17 significant digits round-trip a float exactly
+        text = f'{value:#.{places}g}'
+        if label_of(float(text)) == wanted:
+            return text.replace('.e', 'e').rstrip('.')
+    return repr(value)

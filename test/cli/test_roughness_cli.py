@@ -92,7 +92,7 @@ def test_an_existing_csv_is_refused_unless_force(tmp_path):
     out.write_text('a real recording\n')
     argv = ['--profile', 'fra_class_5', '--speed', '60', '--duration', '1', '--rate', '100',
             '--csv', str(out)]
-    with pytest.raises(UsageError, match='exists.*--force'):
+    with pytest.raises(UsageError, match=r'exists.*--force'):
         run(argv)
     assert out.read_text() == 'a real recording\n'
     assert run([*argv, '--force']) == 0

@@ -1,6 +1,9 @@
 """Labels of the comfort scales."""
 
+import pytest
+
 from ride_comfort_ros.comfort import scales
+from ride_comfort_ros.comfort.scales import en12299_mean_comfort_label, label_safe_text
 
 
 def test_iso_comfort_reports_every_overlapping_label():
@@ -26,3 +29,24 @@ def test_en12299_classes():
     assert scales.en12299_mean_comfort_label(2.0) == 'medium'
     assert scales.en12299_mean_comfort_label(5.0) == 'very uncomfortable'
     assert scales.en12299_continuous_comfort_label(0.25) == 'comfortable'
+
+
+@pytest.mark.parametrize(('n_mv', 'text'), [
+    (5.9995, '6.000'),     # four digits, trailing zeros kept: not '6'
+    (4.99996, '4.99996'),  # '5.000' would sit in the class above the value's
+    (1.99999999, '1.99999999'),
+    (2.0, '2.000'),        # on a boundary, exactly: the same class
+    (3.14159, '3.142'),
+    (12345.6, '1.235e+04'),
+])
+def test_label_safe_text_never_prints_a_number_of_another_class(n_mv, text):
+    printed = label_safe_text(n_mv, en12299_mean_comfort_label)
+    assert printed == text
+    assert en12299_mean_comfort_label(float(printed)) == en12299_mean_comfort_label(n_mv)
+
+
+def test_evaluate_prints_n_mv_in_its_own_class():
+    from ride_comfort_ros.cli.evaluate import _number
+    printed = _number(4.99996, label_of=en12299_mean_comfort_label)
+    assert printed == '4.99996'
+    assert _number(6.0, label_of=en12299_mean_comfort_label) == '6.000'
