@@ -24,6 +24,7 @@ CORE_DEPENDENCIES = [
     'PyYAML>=6.0',
     'rosbags>=0.10',
     'matplotlib>=3.8',
+    'pyarrow>=14',  # columnar CSV reading (io/csv_records.py)
 ]
 TEST_DEPENDENCIES = [
     'pytest>=8',

@@ -1,17 +1,25 @@
 """Reader for acceleration records in CSV: a header ``t,ax,ay,az`` (t optional).
 
 Units: t in s, accelerations in m/s² (x longitudinal, y lateral, z vertical, as REP-103). Rows
-are counted as in a text editor: the header is row 1. Every problem is a
-:class:`RecordFileError` (a ``ValueError``) that names the path, the row and, where it helps,
-the column, so the command line shows one clear line instead of a traceback.
+are counted as in a text editor: the header is row 1. A UTF-8 byte-order mark before the header
+and blank lines at the end (as editors and spreadsheet exports leave them) are accepted. Every
+problem is a :class:`RecordFileError` (a ``ValueError``) that names the path, the row and, where
+it helps, the column, so the command line shows one clear line instead of a traceback.
+
+Two readers: a columnar one (pyarrow.csv, multi-threaded C++, a few times the file's size in
+memory) reads a well-formed file; when it meets anything it cannot take (a field that is not a
+number, a wrong field count, a non-finite value, a blank line inside the data), the careful
+row-by-row reader reads the file again to name the row and column at fault.
 """
 
+import codecs
 import csv
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ride_comfort_ros.comfort.weighting import MAX_SAMPLE_RATE_HZ, MIN_SAMPLE_RATE_HZ
 from ride_comfort_ros.errors import RideComfortError
 
 REQUIRED_COLUMNS = ('ax', 'ay', 'az')
@@ -36,17 +44,87 @@ class AccelerationRecord:
     source: str
 
 
+def _is_blank(row: list[str]) -> bool:
+    return all(not field.strip() for field in row)
+
+
 def _read_rows(path: Path) -> tuple[list[str], list[list[str]]]:
     try:
-        with path.open(newline='') as handle:
+        with path.open(newline='', encoding='utf-8-sig') as handle:  # -sig: drops a BOM
             rows = list(csv.reader(handle))
     except FileNotFoundError:
         raise RecordFileError(f'{path}: no such file') from None
     except (OSError, UnicodeDecodeError, csv.Error) as error:
         raise RecordFileError(f'{path}: cannot be read as CSV ({error})') from None
+    while rows and _is_blank(rows[-1]):  # blank last lines hold no sample
+        rows.pop()
     if not rows:
         raise RecordFileError(f'{path}: empty file, expected a header t,ax,ay,az')
     return [name.strip() for name in rows[0]], rows[1:]
+
+
+def _read_header(path: Path) -> list[str] | None:
+    """The header's column names, or None when the first line cannot be read."""
+    try:
+        with path.open(newline='', encoding='utf-8-sig') as handle:
+            first = next(csv.reader(handle), None)
+    except (OSError, UnicodeDecodeError, csv.Error):
+        return None
+    return None if first is None else [name.strip() for name in first]
+
+
+def _read_values_fast(path: Path, header: list[str]) -> np.ndarray | None:
+    """All data rows as floats (n, len(header)) by pyarrow.csv, or None when the file is not
+    plain numbers throughout (the careful reader then names the row at fault)."""
+    try:
+        import pyarrow as pa
+        import pyarrow.csv as pa_csv
+    except ImportError:  # the careful reader does everything, only slower
+        return None
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None
+    start = len(codecs.BOM_UTF8) if data.startswith(codecs.BOM_UTF8) else 0
+    end = len(data)
+    while end > start and data[end - 1] in b' \t\r\n':  # blank last lines
+        end -= 1
+    read = pa_csv.ReadOptions(skip_rows=1, column_names=header)
+    convert = pa_csv.ConvertOptions(column_types=dict.fromkeys(header, pa.float64()),
+                                    null_values=[], strings_can_be_null=False)
+    parse = pa_csv.ParseOptions(ignore_empty_lines=False)
+    try:
+        table = pa_csv.read_csv(pa.py_buffer(memoryview(data)[start:end]), read_options=read,
+                                parse_options=parse, convert_options=convert)
+    except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
+        return None
+    del data  # the table holds its own buffers
+    if table.num_rows < MIN_SAMPLES:
+        return None
+    values = np.empty((table.num_rows, len(header)))
+    for index in range(len(header)):
+        column = table.column(index)
+        if column.null_count:
+            return None
+        values[:, index] = column.to_numpy()
+    if not np.all(np.isfinite(values)):
+        return None
+    return values
+
+
+def _read_values(path: Path) -> tuple[list[str], np.ndarray]:
+    """Header and values (n, columns), every problem a RecordFileError naming its row."""
+    header = _read_header(path)
+    if header is not None:
+        _check_header(path, header)
+        values = _read_values_fast(path, header)
+        if values is not None:
+            return header, values
+    header, rows = _read_rows(path)
+    _check_header(path, header)
+    if len(rows) < MIN_SAMPLES:
+        raise RecordFileError(f'{path}: {len(rows)} data row(s), need at least {MIN_SAMPLES}')
+    return header, _parse_values(path, header, rows)
 
 
 def _check_header(path: Path, header: list[str]) -> None:
@@ -102,6 +180,7 @@ def _rate_from_stamps(path: Path, t: np.ndarray) -> float:
             'must be uniformly sampled: split or resample it')
     # 9 significant digits: stamps written in decimal give e.g. 499.99999999999994 for 500.
     rate = float(f'{(t.size - 1) / (t[-1] - t[0]):.9g}')
+    _check_stamp_units(path, rate, period)
     offset = t - (t[0] + np.arange(t.size) / rate)
     off_grid = np.flatnonzero(np.abs(offset) > GRID_TOLERANCE / rate)
     if off_grid.size:
@@ -111,6 +190,19 @@ def _rate_from_stamps(path: Path, t: np.ndarray) -> float:
                               f'{offset[off_grid[0]] * rate:+.2f} periods off the uniform '
                               f'grid of {rate:.6g} Hz); resample the record first')
     return float(rate)
+
+
+def _check_stamp_units(path: Path, rate: float, period: float) -> None:
+    """Refuse a rate no evaluation can take, with a hint when the stamps look like ms."""
+    if rate >= MIN_SAMPLE_RATE_HZ:
+        return
+    hint = ''
+    if MIN_SAMPLE_RATE_HZ <= 1000.0 * rate <= MAX_SAMPLE_RATE_HZ:  # t in ms: 1000x slow
+        hint = (f'; if t is in milliseconds (a step of {period:.6g} ms = {1000.0 * rate:.6g} Hz), '
+                'write it in seconds (t / 1000)')
+    raise RecordFileError(f'{path}: the time stamps give {rate:.6g} Hz (median step '
+                          f'{period:.6g}), below the {MIN_SAMPLE_RATE_HZ:g} Hz the comfort '
+                          f'weightings need; t must be in seconds{hint}')
 
 
 def read_acceleration_csv(path: str | Path, *, rate_hz: float | None = None
@@ -126,11 +218,7 @@ def read_acceleration_csv(path: str | Path, *, rate_hz: float | None = None
         (within 1 %) when there is one.
     """
     path = Path(path)
-    header, rows = _read_rows(path)
-    _check_header(path, header)
-    if len(rows) < MIN_SAMPLES:
-        raise RecordFileError(f'{path}: {len(rows)} data row(s), need at least {MIN_SAMPLES}')
-    values = _parse_values(path, header, rows)
+    header, values = _read_values(path)
     accel = values[:, [header.index(name) for name in REQUIRED_COLUMNS]]
     if rate_hz is not None and not (np.isfinite(rate_hz) and rate_hz > 0):
         raise RecordFileError(f'sample rate must be a positive number of Hz, got {rate_hz!r}')
@@ -144,5 +232,5 @@ def read_acceleration_csv(path: str | Path, *, rate_hz: float | None = None
         raise RecordFileError(f'{path}: no t column; give the sample rate (--rate HZ)')
     else:
         rate = float(rate_hz)
-        t = np.arange(len(rows)) / rate
+        t = np.arange(len(values)) / rate
     return AccelerationRecord(t=t, accel=accel, sample_rate_hz=rate, source=str(path))

@@ -5,6 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ride_comfort_ros.io import csv_records
 from ride_comfort_ros.io.csv_records import RecordFileError, read_acceleration_csv
 
 SHARED = Path(__file__).resolve().parents[2] / '..' / 'shared'
@@ -95,3 +96,71 @@ def test_reads_a_shared_ride(tmp_path):
     record = read_acceleration_csv(_write(tmp_path, '\n'.join(lines)))
     assert record.sample_rate_hz == pytest.approx(200.0)
     assert 9.0 < np.mean(record.accel[:, 2]) < 11.0  # gravity included on z
+
+
+@pytest.fixture(params=['columnar', 'careful'])
+def reader(request, monkeypatch):
+    """Both readers: the columnar one, and the careful one alone (as without pyarrow)."""
+    if request.param == 'careful':
+        monkeypatch.setattr(csv_records, '_read_values_fast', lambda path, header: None)
+    return read_acceleration_csv
+
+
+def test_a_byte_order_mark_before_the_header_is_accepted(tmp_path, reader):
+    path = tmp_path / 'bom.csv'
+    path.write_bytes(b'\xef\xbb\xbf' + _uniform().encode())
+    record = reader(path)
+    assert record.sample_rate_hz == 100.0 and record.accel.shape == (50, 3)
+
+
+@pytest.mark.parametrize('ending', ['\n', '\n\n', '\r\n\r\n', '\n  \n'])
+def test_blank_last_lines_are_accepted(tmp_path, reader, ending):
+    record = reader(_write(tmp_path, _uniform() + ending))
+    assert record.accel.shape == (50, 3)
+    np.testing.assert_allclose(record.accel[-1], [4.9, -4.9, 9.81])
+
+
+def test_a_blank_line_inside_the_data_is_still_named(tmp_path, reader):
+    text = _uniform().splitlines()
+    text[7] = ''
+    with pytest.raises(RecordFileError, match='row 8: 0 fields'):
+        reader(_write(tmp_path, '\n'.join(text)))
+
+
+def test_stamps_in_milliseconds_get_a_hint_about_units(tmp_path, reader):
+    rows = [f'{2 * i},0.1,0.2,9.81' for i in range(50)]  # 500 Hz, t written in ms
+    with pytest.raises(RecordFileError, match=r'0\.5 Hz .*if t is in milliseconds '
+                                              r'\(a step of 2 ms = 500 Hz\)'):
+        reader(_write(tmp_path, 't,ax,ay,az\n' + '\n'.join(rows) + '\n'))
+
+
+def test_a_slow_record_in_seconds_is_refused_without_the_ms_hint(tmp_path, reader):
+    rows = [f'{100 * i},0.1,0.2,9.81' for i in range(50)]  # 0.01 Hz: 10 Hz even in ms
+    with pytest.raises(RecordFileError, match='below the 20 Hz') as raised:
+        reader(_write(tmp_path, 't,ax,ay,az\n' + '\n'.join(rows) + '\n'))
+    assert 'milliseconds' not in str(raised.value)
+
+
+def test_the_columnar_reader_reads_a_well_formed_file_alone(tmp_path, monkeypatch):
+    pytest.importorskip('pyarrow')
+    path = _write(tmp_path, _uniform(n=500))
+    careful = read_acceleration_csv(path)
+    monkeypatch.setattr(csv_records, '_read_rows', None)  # would fail if it were called
+    record = read_acceleration_csv(path)
+    np.testing.assert_array_equal(record.accel, careful.accel)
+    np.testing.assert_array_equal(record.t, careful.t)
+    assert record.sample_rate_hz == careful.sample_rate_hz
+
+
+def test_both_readers_give_the_same_numbers_to_the_last_bit(tmp_path, monkeypatch):
+    rng = np.random.default_rng(3)
+    t = np.arange(300) / 200.0
+    accel = rng.normal(size=(300, 3)) * [0.3, 0.3, 1.0] + [0, 0, 9.81]
+    rows = [f'{a:.17g},{ti:.17g},{b:.17g},{c:.17g}'
+            for ti, (a, b, c) in zip(t, accel, strict=True)]
+    path = _write(tmp_path, 'ax,t,ay,az\n' + '\n'.join(rows))
+    columnar = read_acceleration_csv(path)
+    monkeypatch.setattr(csv_records, '_read_values_fast', lambda path, header: None)
+    careful = read_acceleration_csv(path)
+    np.testing.assert_array_equal(columnar.accel, careful.accel)
+    np.testing.assert_array_equal(columnar.accel, accel)
