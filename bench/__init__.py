@@ -26,4 +26,5 @@ BENCHMARKS = {
     'evaluator': 'bench.evaluator',
     'bags': 'bench.bags',
     'graph': 'bench.graph',
+    'csv': 'bench.csv_read',
 }
