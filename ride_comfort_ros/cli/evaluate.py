@@ -20,6 +20,7 @@ import numpy as np
 
 from ride_comfort_ros.cli import UsageError
 from ride_comfort_ros.cli.output import jsonable
+from ride_comfort_ros.comfort.en12299 import BLOCK_S
 from ride_comfort_ros.comfort.errors import ComfortError
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions, evaluate_record
 from ride_comfort_ros.comfort.metrics import K_PRESETS
@@ -94,6 +95,8 @@ def format_table(result: ComfortResult) -> str:
                   f'{_number(sp.das.lateral)} ({sp.das.half_waves.lateral} half-waves)']
     en = result.en12299
     short = ' (record shorter than 5 min: whole record)' if en.short_record else ''
+    if en.n_mv_unused_s is not None and en.n_mv_unused_s >= BLOCK_S:  # a whole block left out
+        short += f'; the last {en.n_mv_unused_s:.1f} s are in no 5-min period'
     n_mv = _number(en.n_mv, label_of=en12299_mean_comfort_label)
     lines += [f"EN 12299 N_MV: {n_mv} ({en.comfort or '-'}){short}"]
     return '\n'.join(lines)

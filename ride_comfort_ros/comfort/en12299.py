@@ -4,7 +4,9 @@ Mean comfort, standard method: N_MV = 6 sqrt(a_XP95² + a_YP95² + a_ZP95²), wh
 95th percentile of the consecutive 5-s r.m.s. values of the Wd-weighted x acceleration over a
 5-minute period (y: Wd, z: Wb in the EN 12299 form). A record shorter than 5 minutes is
 evaluated over the whole record and flagged ``short_record``. With several 5-minute periods the
-index of each is returned, and ``n_mv`` is the largest of them.
+index of each is returned, and ``n_mv`` is the largest of them. What lies after the last whole
+period (the last 49.5 s of a 349.5-s ride), or after the last whole 5-s block of a short record,
+is in no period: its length is ``unused_s``, so that a result can say so.
 
 Continuous comfort: C_c(t) is the r.m.s. over the 5 s before t of one weighted axis, m/s²,
 given here every ``hop_s``.
@@ -24,11 +26,13 @@ N_MV_FACTOR = 6.0
 
 @dataclass(frozen=True)
 class MeanComfort:
-    """N_MV of each 5-minute period, the largest one and whether the record was short."""
+    """N_MV of each 5-minute period, the largest one, whether the record was short, and the
+    seconds at the record's end that are in no period (``unused_s``)."""
 
     n_mv: float | None
     n_mv_periods: list[float]
     short_record: bool
+    unused_s: float = 0.0
 
 
 def block_rms(aw: np.ndarray, sample_rate_hz: float, *, block_s: float = BLOCK_S) -> np.ndarray:
@@ -56,8 +60,9 @@ def mean_comfort(ax_wd: np.ndarray, ay_wd: np.ndarray, az_wb: np.ndarray, sample
     rms = np.array([block_rms(a, sample_rate_hz) for a in axes])  # (3, n_blocks)
     blocks_per_period = round(PERIOD_S / BLOCK_S)
     n_blocks = rms.shape[1]
+    duration_s = axes[0].size / sample_rate_hz
     if n_blocks == 0:
-        return MeanComfort(None, [], True)
+        return MeanComfort(None, [], True, duration_s)
     short = n_blocks < blocks_per_period
     n_periods = max(1, n_blocks // blocks_per_period)
     period_blocks = n_blocks if short else blocks_per_period
@@ -66,7 +71,8 @@ def mean_comfort(ax_wd: np.ndarray, ay_wd: np.ndarray, az_wb: np.ndarray, sample
         chunk = rms[:, period * period_blocks:(period + 1) * period_blocks]
         p95 = np.percentile(chunk, PERCENTILE, axis=1)
         values.append(float(N_MV_FACTOR * np.sqrt(np.sum(p95 * p95))))
-    return MeanComfort(max(values), values, short)
+    used_s = n_periods * period_blocks * round(BLOCK_S * sample_rate_hz) / sample_rate_hz
+    return MeanComfort(max(values), values, short, max(0.0, duration_s - used_s))
 
 
 def continuous_comfort(aw: np.ndarray, sample_rate_hz: float, *, hop_s: float = 1.0

@@ -240,7 +240,8 @@ def evaluate_record(accel: ArrayLike, sample_rate_hz: float, *,
         en12299=En12299Result(
             n_mv=_float(mean.n_mv), n_mv_periods=tuple(mean.n_mv_periods),
             short_record=mean.short_record,
-            comfort=scales.en12299_mean_comfort_label(mean.n_mv), cc_max=AxisValues(*cc_max)),
+            comfort=scales.en12299_mean_comfort_label(mean.n_mv), cc_max=AxisValues(*cc_max),
+            n_mv_unused_s=mean.unused_s),
         bands=BandsResult(_tuple(bands.nominal_hz), *band_axes),
     )
 

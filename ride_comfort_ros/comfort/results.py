@@ -112,13 +112,19 @@ class AxisValues:
 
 @dataclasses.dataclass(frozen=True)
 class En12299Result:
-    """EN 12299 mean comfort N_MV (largest over 5-minute periods) and the largest C_c."""
+    """EN 12299 mean comfort N_MV (largest over 5-minute periods) and the largest C_c.
+
+    ``n_mv_unused_s``: seconds at the end of the record in no 5-minute period of N_MV (after
+    the last whole period; for a short record, after its last whole 5-s block); None without
+    a time record.
+    """
 
     n_mv: float | None
     n_mv_periods: tuple[float, ...]
     short_record: bool | None
     comfort: str | None
     cc_max: AxisValues
+    n_mv_unused_s: float | None = None
 
 
 @dataclasses.dataclass(frozen=True)

@@ -55,3 +55,26 @@ def test_continuous_comfort_is_the_five_second_rms():
 def test_unequal_axes_are_refused():
     with pytest.raises(SignalShapeError, match='equal length'):
         en12299.mean_comfort(np.zeros(10), np.zeros(11), np.zeros(10), FS)
+
+
+@pytest.mark.parametrize(('duration_s', 'unused_s'), [
+    (349.5, 49.5),   # one 300-s period; 45 s of whole blocks and 4.5 s of a block left over
+    (600.0, 0.0),    # two whole periods
+    (62.3, 2.3),     # short: whole, but for the last incomplete 5-s block
+    (3.0, 3.0),      # not one block
+])
+def test_the_seconds_in_no_period_are_reported(duration_s, unused_s):
+    signal = _sine(0.2, duration_s)
+    result = en12299.mean_comfort(signal, signal, signal, FS)
+    assert result.unused_s == pytest.approx(unused_s, abs=0.5 / FS)
+
+
+def test_evaluate_says_which_part_of_a_long_ride_n_mv_leaves_out():
+    from ride_comfort_ros.cli.evaluate import format_table
+    from ride_comfort_ros.comfort.evaluate import evaluate_record
+    n = round(349.5 * FS)
+    rng = np.random.default_rng(1)
+    accel = rng.normal(0.0, 0.2, size=(n, 3)) + np.array([0.0, 0.0, 9.81])
+    result = evaluate_record(accel, FS)
+    assert result.en12299.n_mv_unused_s == pytest.approx(49.5, abs=1e-9)
+    assert 'the last 49.5 s are in no 5-min period' in format_table(result)

@@ -38,7 +38,7 @@ def test_a_result_is_frozen_and_its_json_has_the_documented_keys_in_order():
     assert list(layout['sperling']['das']) == ['vertical', 'lateral', 'half_waves']
     assert list(layout['sperling']['das']['half_waves']) == ['vertical', 'lateral']
     assert list(layout['en12299']) == ['n_mv', 'n_mv_periods', 'short_record', 'comfort',
-                                       'cc_max']
+                                       'cc_max', 'n_mv_unused_s']
     assert layout['iso2631']['z']['aw'] == result.iso2631.z.aw
     assert layout['iso2631']['k'] == [1.0, 1.0, 1.0] and layout['constant_axes'] == []
     assert layout['bands']['z']['weighted'] == list(result.bands.z.weighted)
