@@ -17,6 +17,7 @@ from ride_comfort_ros.cli.modes import (
     add_vehicle_arguments,
     speed_from_arguments,
     vehicle_from_arguments,
+    warn_of_rigid_body_modes,
 )
 from ride_comfort_ros.cli.output import jsonable
 from ride_comfort_ros.roughness.errors import RoughnessError
@@ -64,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
     """Load vehicle and profile, analyse, print."""
     model = vehicle_from_arguments(args)
     speed = speed_from_arguments(args, model.kind)
+    warn_of_rigid_body_modes(model, speed)
     profile_name = args.profile or model.default_profile
     try:
         profile = load_profile(profile_name)

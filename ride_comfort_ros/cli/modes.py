@@ -7,13 +7,14 @@ from the eigenvalues versus speed.
 
 import argparse
 import json
+import sys
 
 from ride_comfort_ros.analysis.frequency import kmh_from_mps
 from ride_comfort_ros.cli import UsageError
 from ride_comfort_ros.cli.output import jsonable
 from ride_comfort_ros.roughness.units import mps_from_kmh
 from ride_comfort_ros.vehicles import VehicleModelError, load_vehicle
-from ride_comfort_ros.vehicles.modal import critical_speed, modes
+from ride_comfort_ros.vehicles.modal import critical_speed, modes, rigid_body_modes
 
 DEFAULT_SPEED_KMH = {'rail': 100.0, 'road': 40.0}
 
@@ -94,6 +95,7 @@ def modal_summary(model, speed_mps: float) -> dict:
         'n_first_order_coordinates': int(model.massless_dofs.sum()),
         'modes': [mode.as_dict() for mode in found],
         'critical_speed_kmh': None,
+        'rigid_body_modes': rigid_body_modes(model, speed_mps=speed_mps).as_dict(),
     }
     if model.kind == 'rail':
         critical = critical_speed(model)
@@ -123,10 +125,19 @@ def format_table(summary: dict) -> str:
     return '\n'.join(lines)
 
 
+def warn_of_rigid_body_modes(model, speed_mps: float) -> None:
+    """One warning line on standard error when K leaves coordinates free (``modes``,
+    ``analyze``): the results are still printed, but a zero-rate spring is often a typo."""
+    warning = rigid_body_modes(model, speed_mps=speed_mps).warning(model.name)
+    if warning:
+        print(f'ride-comfort: warning: {warning}', file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
     """Load the vehicle, compute its modes, print them."""
     model = vehicle_from_arguments(args)
     speed = speed_from_arguments(args, model.kind)
+    warn_of_rigid_body_modes(model, speed)
     summary = modal_summary(model, speed)
     print(json.dumps(jsonable(summary)) if args.json else format_table(summary))
     return 0

@@ -14,6 +14,10 @@ import numpy as np
 from ride_comfort_ros.vehicles.state_space import continuous_system
 
 _IMAGINARY_TOLERANCE = 1e-9
+# A singular value of K below this fraction of the largest is a zero: K's entries are sums of
+# spring rates of 1e4-1e9 N/m, round-off leaves ~1e-16 of the largest.
+_RIGID_BODY_TOLERANCE = 1e-9
+_PARTICIPATION = 0.01  # a coordinate is named when it carries 1 % of the free motion or more
 
 
 @dataclass(frozen=True)
@@ -74,6 +78,43 @@ def _dominant_dof(model, mass, heavy, q):
     magnitude = np.abs(q)
     index = int(np.argmax(magnitude))
     return model.dof_names[index], float(magnitude[index] ** 2 / (magnitude**2).sum())
+
+
+@dataclass(frozen=True)
+class RigidBodyModes:
+    """Zero-frequency modes of a model: how many, and the coordinates that move in them."""
+
+    count: int
+    coordinates: tuple[str, ...]
+
+    def as_dict(self) -> dict:
+        return {'count': self.count, 'coordinates': list(self.coordinates)}
+
+    def warning(self, vehicle: str) -> str | None:
+        """One line for the user, or None without rigid-body modes."""
+        if not self.count:
+            return None
+        return (f'{vehicle}: {self.count} rigid-body (zero-frequency) mode(s): the stiffness '
+                f'matrix K does not restrain {", ".join(self.coordinates)} (a spring of zero '
+                'rate, e.g. k_tyre: 0?): no spring holds them in place')
+
+
+def rigid_body_modes(model, *, speed_mps: float = 1.0) -> RigidBodyModes:
+    """The null space of the stiffness matrix K at ``speed_mps`` (creep stiffness included).
+
+    A coordinate is named when its share of the null space (the diagonal of the projector
+    onto it, which does not depend on the basis chosen) is at least 1 %.
+    """
+    _, _, stiffness, _, _ = model.matrices(speed_mps)
+    _, singular, vt = np.linalg.svd(stiffness)
+    free = singular <= _RIGID_BODY_TOLERANCE * max(singular.max(), 1e-300)
+    if not free.any():
+        return RigidBodyModes(0, ())
+    basis = vt[free]  # rows: an orthonormal basis of the null space
+    share = np.sum(basis * basis, axis=0) / free.sum()
+    order = np.argsort(-share)
+    names = tuple(model.dof_names[i] for i in order if share[i] >= _PARTICIPATION)
+    return RigidBodyModes(int(free.sum()), names)
 
 
 def least_damping_ratio(model, *, speed_mps: float) -> float:

@@ -85,3 +85,32 @@ def test_analyze_table_marks_the_default_point(capsys):
 def test_user_errors_are_usage_errors(argv, capsys):
     with pytest.raises(UsageError):
         run_command(argv, capsys)
+
+
+@pytest.mark.parametrize('command', ['modes', 'analyze'])
+def test_a_vehicle_without_tyre_springs_is_analysed_with_a_warning(command, capsys):
+    parser = argparse.ArgumentParser()
+    subparsers = parser.add_subparsers(dest='command')
+    modes.register(subparsers)
+    analyze.register(subparsers)
+    # front tyre springs only (without any the lateral motion is unstable: analyze refuses it)
+    args = parser.parse_args([command, '--vehicle', 'four_wheeler', '--set', 'parameters.k_tf=0',
+                              '--speed', '40', '--json'])
+    assert args.handler(args) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)
+    warning, = captured.err.splitlines()
+    assert '2 rigid-body (zero-frequency) mode(s)' in warning
+
+
+def test_modes_names_the_free_coordinates(capsys):
+    parser = argparse.ArgumentParser()
+    modes.register(parser.add_subparsers(dest='command'))
+    args = parser.parse_args(['modes', '--vehicle', 'four_wheeler', '--set',
+                              'parameters.k_tf=0', '--json'])
+    assert args.handler(args) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)['rigid_body_modes']['count'] == 2
+    warning, = captured.err.splitlines()
+    assert warning.startswith('ride-comfort: warning: four_wheeler: 2 rigid-body')
+    assert 'wheel_fl.z' in warning and 'k_tyre: 0' in warning

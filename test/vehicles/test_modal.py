@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 
 from ride_comfort_ros.vehicles import VehicleSpeedError, load_vehicle
-from ride_comfort_ros.vehicles.modal import critical_speed, least_damping_ratio, modes
+from ride_comfort_ros.vehicles.modal import (
+    RigidBodyModes,
+    critical_speed,
+    eigenvalues,
+    least_damping_ratio,
+    modes,
+    rigid_body_modes,
+)
 from ride_comfort_ros.vehicles.wheel_rail import klingel_frequency_hz
 
 
@@ -77,3 +84,26 @@ def test_modes_are_sorted_and_each_pair_is_listed_once(coach):
     assert oscillating == sorted(oscillating)
     n_real = sum(not m.oscillatory for m in found)
     assert 2 * len(oscillating) + n_real == 2 * 37 + 4
+
+
+@pytest.mark.parametrize('name', ['icf_coach', 'three_wheeler', 'four_wheeler'])
+def test_the_shipped_vehicles_have_no_rigid_body_modes(name):
+    assert rigid_body_modes(load_vehicle(name)) == RigidBodyModes(0, ())
+    assert RigidBodyModes(0, ()).warning(name) is None
+
+
+@pytest.mark.parametrize(('overrides', 'count'), [
+    # no tyre spring at all: the whole car floats in heave, pitch, roll, sway and yaw
+    ({'parameters.k_tf': 0.0, 'parameters.k_tr': 0.0}, 5),
+    # front tyres only: the front end is free vertically and laterally (about the rear axle)
+    ({'parameters.k_tf': 0.0}, 2),
+])
+def test_a_vehicle_without_tyre_springs_has_rigid_body_modes(overrides, count):
+    model = load_vehicle('four_wheeler', overrides=overrides)
+    found = rigid_body_modes(model)
+    assert found.count == count
+    # a second method: as many zero eigenvalues of the (damped) state matrix
+    values = np.abs(eigenvalues(model, speed_mps=10.0))
+    assert np.sum(values < 1e-9 * values.max()) == count
+    assert {'wheel_fl.z', 'wheel_fr.z', 'sprung.y'} <= set(found.coordinates)
+    assert 'rigid-body (zero-frequency)' in found.warning(model.name)
