@@ -68,16 +68,20 @@ def _check_band_meets_frequencies(profile, speed: float, f_min_hz: float,
 
 
 def _check_model_stable(model, speed: float) -> None:
-    from ride_comfort_ros.vehicles.modal import critical_speed, least_damping_ratio
+    from ride_comfort_ros.vehicles.modal import hunting_scan, least_damping_ratio
 
     damping = least_damping_ratio(model, speed_mps=speed)
     if damping >= 0.0:
         return
-    critical = critical_speed(model)   # the scan of `modes` (1 to 150 m/s), same figure
-    if critical is None:
-        critical = critical_speed(model, np.linspace(speed / 100.0, speed, 200))
-    where = ('' if critical is None
-             else f' (its linear critical speed is {kmh_from_mps(critical):.1f} km/h)')
+    scan = hunting_scan(model)   # the scan of `modes` (1 to 150 m/s), same figure
+    if scan.critical_speed_mps is None and not scan.unstable_at_start:
+        scan = hunting_scan(model, np.linspace(speed / 100.0, speed, 200))
+    if scan.critical_speed_mps is not None:
+        where = f' (its linear critical speed is {kmh_from_mps(scan.critical_speed_mps):.1f} km/h)'
+    elif scan.unstable_at_start:  # no critical speed: say so, not the scan's first speed
+        where = f" ({scan.describe().split(': ', 1)[1]})"
+    else:
+        where = ''
     raise SpeedNotRepresentableError(
         f'speed {kmh_from_mps(speed):.4g} km/h cannot be represented: the linear model of '
         f'{model.name} is unstable there{where}, a mode has damping ratio {damping:.3g}, so '

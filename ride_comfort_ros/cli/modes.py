@@ -14,7 +14,7 @@ from ride_comfort_ros.cli import UsageError
 from ride_comfort_ros.cli.output import jsonable
 from ride_comfort_ros.roughness.units import mps_from_kmh
 from ride_comfort_ros.vehicles import VehicleModelError, load_vehicle
-from ride_comfort_ros.vehicles.modal import critical_speed, modes, rigid_body_modes
+from ride_comfort_ros.vehicles.modal import hunting_scan, modes, rigid_body_modes
 
 DEFAULT_SPEED_KMH = {'rail': 100.0, 'road': 40.0}
 
@@ -95,11 +95,18 @@ def modal_summary(model, speed_mps: float) -> dict:
         'n_first_order_coordinates': int(model.massless_dofs.sum()),
         'modes': [mode.as_dict() for mode in found],
         'critical_speed_kmh': None,
+        'hunting': None,
         'rigid_body_modes': rigid_body_modes(model, speed_mps=speed_mps).as_dict(),
     }
     if model.kind == 'rail':
-        critical = critical_speed(model)
+        scan = hunting_scan(model)
+        critical = scan.critical_speed_mps
         result['critical_speed_kmh'] = None if critical is None else kmh_from_mps(critical)
+        result['hunting'] = {'scan_from_kmh': kmh_from_mps(scan.scan_from_mps),
+                             'scan_to_kmh': kmh_from_mps(scan.scan_to_mps),
+                             'unstable_at_start': scan.unstable_at_start,
+                             'unstable_everywhere': scan.unstable_everywhere,
+                             'text': scan.describe()}
     return result
 
 
@@ -119,9 +126,7 @@ def format_table(summary: dict) -> str:
         rates = ', '.join(f"{m['frequency_hz'] * 6.283185307179586:.3g}" for m in real)
         lines += ['', f'non-oscillatory modes (decay rates, 1/s): {rates}']
     if summary['kind'] == 'rail':
-        critical = summary['critical_speed_kmh']
-        lines += ['', 'linear critical (hunting) speed: '
-                  + ('none below 540 km/h' if critical is None else f'{critical:.1f} km/h')]
+        lines += ['', f"linear critical (hunting) speed: {summary['hunting']['text']}"]
     return '\n'.join(lines)
 
 

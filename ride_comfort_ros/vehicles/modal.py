@@ -123,8 +123,37 @@ def least_damping_ratio(model, *, speed_mps: float) -> float:
     return float(np.min(-values.real / np.maximum(np.abs(values), 1e-300)))
 
 
-def critical_speed(model, speeds_mps=None, *, tolerance_mps: float = 0.01) -> float | None:
-    """Linear critical (hunting) speed (m/s): the lowest speed where a mode loses damping.
+@dataclass(frozen=True)
+class HuntingScan:
+    """What a scan of the least damping ratio over speed found (speeds in m/s).
+
+    ``critical_speed_mps``: the lowest speed where a mode loses its damping, or None when
+    none does inside the scan, or when one is undamped already at the scan's start
+    (``unstable_at_start``; ``unstable_everywhere`` when no speed of the scan is stable).
+    """
+
+    critical_speed_mps: float | None
+    scan_from_mps: float
+    scan_to_mps: float
+    unstable_at_start: bool = False
+    unstable_everywhere: bool = False
+
+    def describe(self) -> str:
+        """The finding in words, speeds in km/h (what ``modes`` prints)."""
+        low, high = 3.6 * self.scan_from_mps, 3.6 * self.scan_to_mps
+        if self.unstable_everywhere:
+            return (f'none: unstable at every speed of the scan ({low:.1f}-{high:.0f} km/h), '
+                    'a mode is undamped (a conicity or a spring near zero?)')
+        if self.unstable_at_start:
+            return (f'none found: unstable already at the start of the scan ({low:.1f} km/h), '
+                    'below which it is not scanned')
+        if self.critical_speed_mps is None:
+            return f'none below {high:.0f} km/h'
+        return f'{3.6 * self.critical_speed_mps:.1f} km/h'
+
+
+def hunting_scan(model, speeds_mps=None, *, tolerance_mps: float = 0.01) -> HuntingScan:
+    """Scan the least damping ratio over ``speeds_mps`` for the linear critical speed.
 
     Parameters
     ----------
@@ -135,18 +164,16 @@ def critical_speed(model, speeds_mps=None, *, tolerance_mps: float = 0.01) -> fl
         interval where the least damping ratio changes sign is refined by bisection.
     tolerance_mps : float, optional
         Bisection tolerance (m/s).
-
-    Returns
-    -------
-    float or None
-        None if every mode stays damped over the whole grid.
     """
     grid = np.arange(1.0, 151.0, 1.0) if speeds_mps is None else np.asarray(speeds_mps, float)
     if grid.ndim != 1 or grid.size < 2 or np.any(np.diff(grid) <= 0) or grid[0] <= 0:
         raise ValueError('speeds_mps: expected an increasing grid of positive speeds (m/s)')
+    span = (float(grid[0]), float(grid[-1]))
+    if least_damping_ratio(model, speed_mps=grid[0]) < 0.0:
+        # Not a critical speed: the scan cannot say where below its start the loss began.
+        everywhere = all(least_damping_ratio(model, speed_mps=v) < 0.0 for v in grid[1:])
+        return HuntingScan(None, *span, unstable_at_start=True, unstable_everywhere=everywhere)
     previous = grid[0]
-    if least_damping_ratio(model, speed_mps=previous) < 0.0:
-        return float(previous)
     for speed in grid[1:]:
         if least_damping_ratio(model, speed_mps=speed) < 0.0:
             low, high = previous, speed
@@ -156,6 +183,18 @@ def critical_speed(model, speeds_mps=None, *, tolerance_mps: float = 0.01) -> fl
                     high = middle
                 else:
                     low = middle
-            return float(0.5 * (low + high))
+            return HuntingScan(float(0.5 * (low + high)), *span)
         previous = speed
-    return None
+    return HuntingScan(None, *span)
+
+
+def critical_speed(model, speeds_mps=None, *, tolerance_mps: float = 0.01) -> float | None:
+    """Linear critical (hunting) speed (m/s): the lowest speed where a mode loses damping.
+
+    As :func:`hunting_scan`, but a model undamped already at the scan's start gives the
+    start (the speeds it can be trusted below are none of the scan's: callers that refuse
+    speeds above it refuse them all); None if every mode stays damped over the whole grid.
+    Use :func:`hunting_scan` to tell the two apart in a message.
+    """
+    scan = hunting_scan(model, speeds_mps, tolerance_mps=tolerance_mps)
+    return scan.scan_from_mps if scan.unstable_at_start else scan.critical_speed_mps

@@ -114,3 +114,17 @@ def test_modes_names_the_free_coordinates(capsys):
     warning, = captured.err.splitlines()
     assert warning.startswith('ride-comfort: warning: four_wheeler: 2 rigid-body')
     assert 'wheel_fl.z' in warning and 'k_tyre: 0' in warning
+
+
+def test_modes_does_not_print_the_scans_start_as_a_hunting_speed(capsys):
+    code, out = run_command(['modes', '--vehicle', 'icf_coach', '--set',
+                             'parameters.conicity=1e-300'], capsys)
+    assert code == 0
+    line = next(line for line in out.splitlines() if line.startswith('linear critical'))
+    assert 'unstable at every speed of the scan' in line
+    assert not line.endswith('3.6 km/h')
+    code, out = run_command(['modes', '--vehicle', 'icf_coach', '--set',
+                             'parameters.conicity=1e-300', '--json'], capsys)
+    result = json.loads(out)
+    assert result['critical_speed_kmh'] is None
+    assert result['hunting']['unstable_everywhere'] is True

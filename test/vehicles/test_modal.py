@@ -8,6 +8,7 @@ from ride_comfort_ros.vehicles.modal import (
     RigidBodyModes,
     critical_speed,
     eigenvalues,
+    hunting_scan,
     least_damping_ratio,
     modes,
     rigid_body_modes,
@@ -107,3 +108,24 @@ def test_a_vehicle_without_tyre_springs_has_rigid_body_modes(overrides, count):
     assert np.sum(values < 1e-9 * values.max()) == count
     assert {'wheel_fl.z', 'wheel_fr.z', 'sprung.y'} <= set(found.coordinates)
     assert 'rigid-body (zero-frequency)' in found.warning(model.name)
+
+
+def test_a_model_undamped_at_the_scans_start_has_no_critical_speed_in_words():
+    # conicity ~0: no gravitational stiffness, the wheelsets' lateral modes are at zero
+    # frequency, their eigenvalues round-off: the scan finds no speed that is stable
+    model = load_vehicle('icf_coach', overrides={'parameters.conicity': 1e-300})
+    scan = hunting_scan(model)
+    assert scan.unstable_at_start and scan.unstable_everywhere
+    assert scan.critical_speed_mps is None
+    assert scan.describe().startswith('none: unstable at every speed of the scan (3.6-540 km/h)')
+    # the float form keeps refusing every speed of the scan (callers refuse above it)
+    assert critical_speed(model) == 1.0
+
+
+def test_the_scan_of_a_stable_start_gives_the_critical_speed():
+    model = load_vehicle('icf_coach')
+    scan = hunting_scan(model)
+    assert not scan.unstable_at_start
+    assert scan.critical_speed_mps == critical_speed(model)
+    assert scan.describe() == f'{3.6 * scan.critical_speed_mps:.1f} km/h'
+    assert hunting_scan(model, [1.0, 2.0]).describe() == 'none below 7 km/h'
