@@ -24,7 +24,7 @@ CORE_DEPENDENCIES = [
     'PyYAML>=6.0',
     'rosbags>=0.10',
     'matplotlib>=3.8',
-    'pyarrow>=14',  # ride-comfort batch: the Parquet tables (concat with promote_options)
+    'pyarrow>=14',  # batch's Parquet tables (concat with promote_options); fast CSV reading
     'dask[distributed]>=2024.1',  # ride-comfort batch --scheduler: an existing Dask cluster
     'tqdm>=4.60',  # ride-comfort batch: the progress bar
 ]

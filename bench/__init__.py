@@ -27,4 +27,5 @@ BENCHMARKS = {
     'bags': 'bench.bags',
     'batch': 'bench.batch',
     'graph': 'bench.graph',
+    'csv': 'bench.csv_read',
 }

@@ -4,7 +4,15 @@ import numpy as np
 import pytest
 
 from ride_comfort_ros.vehicles import VehicleSpeedError, load_vehicle
-from ride_comfort_ros.vehicles.modal import critical_speed, least_damping_ratio, modes
+from ride_comfort_ros.vehicles.modal import (
+    RigidBodyModes,
+    critical_speed,
+    eigenvalues,
+    hunting_scan,
+    least_damping_ratio,
+    modes,
+    rigid_body_modes,
+)
 from ride_comfort_ros.vehicles.wheel_rail import klingel_frequency_hz
 
 
@@ -77,3 +85,47 @@ def test_modes_are_sorted_and_each_pair_is_listed_once(coach):
     assert oscillating == sorted(oscillating)
     n_real = sum(not m.oscillatory for m in found)
     assert 2 * len(oscillating) + n_real == 2 * 37 + 4
+
+
+@pytest.mark.parametrize('name', ['icf_coach', 'three_wheeler', 'four_wheeler'])
+def test_the_shipped_vehicles_have_no_rigid_body_modes(name):
+    assert rigid_body_modes(load_vehicle(name)) == RigidBodyModes(0, ())
+    assert RigidBodyModes(0, ()).warning(name) is None
+
+
+@pytest.mark.parametrize(('overrides', 'count'), [
+    # no tyre spring at all: the whole car floats in heave, pitch, roll, sway and yaw
+    ({'parameters.k_tf': 0.0, 'parameters.k_tr': 0.0}, 5),
+    # front tyres only: the front end is free vertically and laterally (about the rear axle)
+    ({'parameters.k_tf': 0.0}, 2),
+])
+def test_a_vehicle_without_tyre_springs_has_rigid_body_modes(overrides, count):
+    model = load_vehicle('four_wheeler', overrides=overrides)
+    found = rigid_body_modes(model)
+    assert found.count == count
+    # a second method: as many zero eigenvalues of the (damped) state matrix
+    values = np.abs(eigenvalues(model, speed_mps=10.0))
+    assert np.sum(values < 1e-9 * values.max()) == count
+    assert {'wheel_fl.z', 'wheel_fr.z', 'sprung.y'} <= set(found.coordinates)
+    assert 'rigid-body (zero-frequency)' in found.warning(model.name)
+
+
+def test_a_model_undamped_at_the_scans_start_has_no_critical_speed_in_words():
+    # conicity ~0: no gravitational stiffness, the wheelsets' lateral modes are at zero
+    # frequency, their eigenvalues round-off: the scan finds no speed that is stable
+    model = load_vehicle('icf_coach', overrides={'parameters.conicity': 1e-300})
+    scan = hunting_scan(model)
+    assert scan.unstable_at_start and scan.unstable_everywhere
+    assert scan.critical_speed_mps is None
+    assert scan.describe().startswith('none: unstable at every speed of the scan (3.6-540 km/h)')
+    # the float form keeps refusing every speed of the scan (callers refuse above it)
+    assert critical_speed(model) == 1.0
+
+
+def test_the_scan_of_a_stable_start_gives_the_critical_speed():
+    model = load_vehicle('icf_coach')
+    scan = hunting_scan(model)
+    assert not scan.unstable_at_start
+    assert scan.critical_speed_mps == critical_speed(model)
+    assert scan.describe() == f'{3.6 * scan.critical_speed_mps:.1f} km/h'
+    assert hunting_scan(model, [1.0, 2.0]).describe() == 'none below 7 km/h'
