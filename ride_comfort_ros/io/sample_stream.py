@@ -94,9 +94,11 @@ class _Timing:
 
 class _ClipDetector:
     """Flags samples that sit, three or more in a row, at the largest magnitude their channel
-    has reached so far (a channel that has not moved yet is constant, not clipped)."""
+    has reached so far (a channel that has not moved yet is constant, not clipped; a range
+    within round-off of its values, as a simulated ride at rest has, is no movement)."""
 
     RUN = 3
+    ROUND_OFF_RANGE = 1e-9  # relative range below which a channel counts as constant
 
     def __init__(self, n_channels: int):
         self.peak = np.zeros(n_channels)
@@ -118,7 +120,8 @@ class _ClipDetector:
         peak = np.maximum(self.peak, np.maximum.accumulate(np.abs(samples), axis=0))
         low = np.minimum(self.low, np.minimum.accumulate(samples, axis=0))
         high = np.maximum(self.high, np.maximum.accumulate(samples, axis=0))
-        at_peak = (np.abs(samples) == peak) & (peak > 0.0) & (high > low)
+        moved = (high - low) > self.ROUND_OFF_RANGE * np.maximum(np.abs(high), np.abs(low))
+        at_peak = (np.abs(samples) == peak) & (peak > 0.0) & moved
         self.last, self.run = samples[-1].copy(), run[-1].copy()
         self.peak, self.low, self.high = peak[-1].copy(), low[-1].copy(), high[-1].copy()
         return np.any(at_peak & (run >= self.RUN), axis=1)

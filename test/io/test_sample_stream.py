@@ -184,3 +184,13 @@ def test_a_second_long_gap_while_the_rate_is_estimated_again_restarts_again():
     assert conditioner.counters.breaks == 2 and conditioner.counters.used == 210
     assert [block.t0_s for block in blocks if block.starts_segment] == [
         stamps[0], stamps[100], stamps[110]]
+
+
+def test_a_constant_with_round_off_is_not_clipping_and_a_clipped_sine_still_is():
+    # a simulated ride at speed 0: gravity, one ulp off for a few samples (flagged "5 clipped")
+    one_ulp_up = np.nextafter(9.81, 10.0)
+    at_rest = np.array([9.81] * 10 + [one_ulp_up] * 5 + [9.81] * 10)[:, None]
+    assert count_clipped(at_rest) == 0
+    t = np.arange(2000) / 200.0
+    clipped = np.clip(np.sin(2 * np.pi * 1.0 * t), -0.8, 0.8)[:, None]
+    assert count_clipped(clipped) > 100
