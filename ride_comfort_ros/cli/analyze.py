@@ -15,13 +15,13 @@ from ride_comfort_ros.analysis.frequency import FrequencyAnalysis
 from ride_comfort_ros.cli import UsageError
 from ride_comfort_ros.cli.modes import (
     add_vehicle_arguments,
+    profile_from_arguments,
     speed_from_arguments,
     vehicle_from_arguments,
     warn_of_rigid_body_modes,
 )
 from ride_comfort_ros.cli.output import jsonable
 from ride_comfort_ros.roughness.errors import RoughnessError
-from ride_comfort_ros.roughness.spectra import load_profile
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -66,11 +66,7 @@ def run(args: argparse.Namespace) -> int:
     model = vehicle_from_arguments(args)
     speed = speed_from_arguments(args, model.kind)
     warn_of_rigid_body_modes(model, speed)
-    profile_name = args.profile or model.default_profile
-    try:
-        profile = load_profile(profile_name)
-    except (RoughnessError, FileNotFoundError) as error:
-        raise UsageError(f'--profile {profile_name}: {error}') from None
+    profile = profile_from_arguments(args, model)
     try:
         result = analyze(model, speed_mps=speed, profile=profile)
     except (AnalysisError, RoughnessError) as error:
