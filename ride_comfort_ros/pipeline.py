@@ -27,7 +27,7 @@ import weakref
 
 import numpy as np
 
-from ride_comfort_ros.comfort.errors import SignalShapeError
+from ride_comfort_ros.comfort.errors import ComfortError, SignalShapeError
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions, evaluate_record
 from ride_comfort_ros.comfort.orientation import GravityTiltRemover
 from ride_comfort_ros.comfort.results import ComfortResult, SegmentsAccount
@@ -269,6 +269,7 @@ class ImuComfortPipeline:
                         if self.settings.keep_record else None)
         self.closed = False
         self.latest = None
+        self.last_refusal = ''  # why the last block was refused ('' : none so far)
 
     @property
     def counters(self):
@@ -303,7 +304,14 @@ class ImuComfortPipeline:
         results = []
         if block.starts_segment or self._windows is None or self._restart_at_next_block:
             results = self._end_segment()
-            self._start_segment(block.sample_rate_hz)
+            try:
+                self._start_segment(block.sample_rate_hz)
+            except ComfortError as error:
+                # A rate the filters cannot be designed for (a 10 Hz sensor): no value can be
+                # computed, so the block is refused and the next one tries again.
+                self._gravity = self._windows = None
+                self._count_refused(len(block.values), str(error))
+                return results
         steps = self._steps()
         saved = [step.save_state() for step in steps]
         try:
@@ -311,12 +319,12 @@ class ImuComfortPipeline:
             if self._gravity is not None:
                 values = self._gravity.process(values)
             window_results = self._windows.process(values)
-        except SignalShapeError:
+        except SignalShapeError as error:
             # Every step goes back to where it was before this block; the stream goes on in
             # a new segment, since the refused samples leave a hole in it.
             for step, state in zip(steps, saved, strict=True):
                 step.restore_state(state)
-            self._count_refused(len(block.values))
+            self._count_refused(len(block.values), str(error))
             return results
         if self._record is not None:
             self._record.append(block.values)
@@ -325,9 +333,15 @@ class ImuComfortPipeline:
     def _steps(self) -> list:
         return [step for step in (self._gravity, self._windows) if step is not None]
 
-    def _count_refused(self, samples: int) -> None:
+    def _count_refused(self, samples: int, reason: str) -> None:
         self.counters.refused_blocks += 1
         self.counters.refused_samples += samples
+        self.last_refusal = reason
+        self._restart_at_next_block = True
+
+    def restart_segment(self) -> None:
+        """Start the next block in a new segment (fresh filters): after samples were lost on
+        the way here, e.g. to an error in the caller."""
         self._restart_at_next_block = True
 
     def _end_segment(self) -> list:
@@ -338,8 +352,8 @@ class ImuComfortPipeline:
         held = self._gravity.held_samples
         try:
             return self._windows.process(self._gravity.flush())
-        except SignalShapeError:
-            self._count_refused(held)
+        except SignalShapeError as error:
+            self._count_refused(held, str(error))
             return []
 
     def _start_segment(self, sample_rate_hz: float) -> None:

@@ -12,10 +12,12 @@ comfort_evaluator:
     sperling_variant: continuous  # continuous (5.9 Hz break), seed (5.4 Hz) or b_filter
     remove_gravity: true        # remove gravity and a slowly varying tilt
     expected_frame_id: ""       # empty: the first frame_id received
-    nominal_rate_hz: 0.0        # 0: estimated from the header stamps
+    nominal_rate_hz: 0.0        # 0: estimated from the stamps; else within 20 .. 50000 Hz
     max_abs_accel_mps2: 1000.0  # larger |values| are dropped before any filter (implausible)
     max_fill_s: 0.25            # longer gaps restart the filters
     reliable: false             # false: sensor-data (best effort) subscription
     queue_depth: 1000
     batch_size: 50
     keep_record: false          # true keeps every sample for a whole-ride result
+    time_source: auto           # header, receive, or auto (receive times once stamps stay 0)
+    diagnostics_period_s: 1.0   # /diagnostics on a timer, also from a silent sensor

@@ -23,7 +23,11 @@ from ride_comfort_ros.comfort.evaluate import EvaluationOptions
 from ride_comfort_ros.comfort.metrics import K_PRESETS
 from ride_comfort_ros.comfort.results import ComfortResult
 from ride_comfort_ros.comfort.sperling import VARIANTS as SPERLING_VARIANTS
-from ride_comfort_ros.comfort.weighting import WEIGHTING_NAMES
+from ride_comfort_ros.comfort.weighting import (
+    MAX_SAMPLE_RATE_HZ,
+    MIN_SAMPLE_RATE_HZ,
+    WEIGHTING_NAMES,
+)
 from ride_comfort_ros.comfort.windows import WindowResult
 from ride_comfort_ros.io.bags import decode_imu_cdr
 from ride_comfort_ros.nodes.parameters import ParameterSpec, declare_parameters
@@ -38,9 +42,12 @@ COMFORT_TOPICS = (
 )
 
 
+# Where sample times come from: see the time_source parameter.
+TIME_SOURCES = ('auto', 'header', 'receive')
+
 # Counters that make the evaluator log a warning when they grow.
 PROBLEMS = ('non_finite', 'implausible', 'refused_blocks', 'duplicates', 'out_of_order',
-            'gaps', 'breaks', 'rate_changes', 'clipped', 'undecodable')
+            'gaps', 'breaks', 'rate_changes', 'clipped', 'undecodable', 'callback_errors')
 
 
 def window_values(result: WindowResult) -> dict[str, float | None]:
@@ -84,9 +91,10 @@ PARAMETERS = [
                   'Estimate the slowly varying gravity direction and remove it (tilt included)'),
     ParameterSpec('expected_frame_id', '',
                   'frame_id the Imu must carry; empty: the first one received'),
+    # The range is the one the comfort filters can be designed for: one source, the core's.
     ParameterSpec('nominal_rate_hz', 0.0,
                   'Sample rate if known; 0 estimates it from the header stamps', 'Hz',
-                  0.0, 100000.0),
+                  MIN_SAMPLE_RATE_HZ, MAX_SAMPLE_RATE_HZ, unset_value=0.0),
     ParameterSpec('max_abs_accel_mps2', MAX_ABS_ACCEL_MPS2,
                   'Largest plausible acceleration magnitude; a sample beyond it is dropped '
                   'before any filter and counted (implausible)', 'm/s^2', 1.0, 1.0e9),
@@ -100,6 +108,13 @@ PARAMETERS = [
                   'Samples buffered before they are processed together', 'samples', 1, 100000),
     ParameterSpec('keep_record', False,
                   'Keep every sample for a whole-ride result at shutdown (memory grows)'),
+    ParameterSpec('time_source', 'auto',
+                  'Sample times: header stamps, receive times, or auto (header stamps until '
+                  'one is 0, a driver that does not stamp, then receive times)',
+                  choices=TIME_SOURCES),
+    ParameterSpec('diagnostics_period_s', 1.0,
+                  'Period of /diagnostics, also when no window completes (a silent sensor)',
+                  's', 0.05, 3600.0),
 ]
 
 
@@ -116,8 +131,13 @@ class ComfortEvaluator(Node):
         self.received_messages = 0
         self.window_results = 0
         self.undecodable = 0
+        self.callback_errors = 0
+        self.zero_stamps = 0  # messages stamped 0 after the first (see _sample_times_ns)
+        self._zero_stamped_messages = 0
+        self.stamps_from = 'receive' if self.values['time_source'] == 'receive' else 'header'
         self._reported: dict[str, int] = {}
         self._raw: list[bytes] = []
+        self._receive_ns: list[int] = []
         depth = self.values['queue_depth']
         qos = QoSProfile(
             history=HistoryPolicy.KEEP_LAST, depth=depth,
@@ -131,6 +151,8 @@ class ComfortEvaluator(Node):
         self.flush_timer = self.create_timer(0.1, self.flush)
         self.wrong_type_publishers = 0
         self.type_check_timer = self.create_timer(2.0, self.check_publisher_types)
+        self.diagnostics_timer = self.create_timer(
+            self.values['diagnostics_period_s'], self.publish_diagnostics)
 
     def _settings(self) -> PipelineSettings:
         values = self.values
@@ -159,6 +181,7 @@ class ComfortEvaluator(Node):
         # of 30 µs for building Imu objects one by one).
         self.received_messages += 1
         self._raw.append(raw)
+        self._receive_ns.append(self.get_clock().now().nanoseconds)
         if len(self._raw) >= self.values['batch_size']:
             self.flush()
 
@@ -175,10 +198,27 @@ class ComfortEvaluator(Node):
         return self.wrong_type_publishers
 
     def flush(self) -> None:
-        """Process the buffered messages and publish every window result they complete."""
+        """Process the buffered messages and publish every window result they complete.
+
+        It runs in callbacks, where an exception would end the node: an error is logged,
+        counted (``callback_errors``) and the stream goes on in a new segment.
+        """
         if not self._raw:
             return
         raw, self._raw = self._raw, []
+        receive_ns, self._receive_ns = self._receive_ns, []
+        try:
+            self._process(raw, np.array(receive_ns, dtype=np.int64))
+        except Exception as error:  # a callback must never end the node
+            self.callback_errors += 1
+            self.pipeline.restart_segment()
+            self.get_logger().error(
+                f'{self.subscription.topic_name}: {len(raw)} messages not evaluated: '
+                f'{type(error).__name__}: {error} ({self.callback_errors} such errors; the '
+                'stream restarts in a new segment)', throttle_duration_sec=5.0)
+        self._warn_about_new_problems()
+
+    def _process(self, raw: list[bytes], receive_ns: np.ndarray) -> None:
         decoded = decode_imu_cdr(raw)
         self.undecodable += int(np.count_nonzero(~decoded.decodable))
         frames = np.array([*decoded.frame_names, ''], dtype=object)[decoded.frame_index]
@@ -192,20 +232,51 @@ class ComfortEvaluator(Node):
                 f'Imu in frame {frames[wrong][0]!r}, expected {self.frame_id!r}: '
                 f'{self.wrong_frame} samples dropped so far', throttle_duration_sec=5.0)
         keep = usable & ~wrong
-        stamps_s = decoded.stamp_ns[keep] * 1e-9
+        stamps_ns = self._sample_times_ns(decoded.stamp_ns, receive_ns, keep)
+        stamps_s = stamps_ns[keep] * 1e-9
         for result in self.pipeline.push(stamps_s, decoded.accel[keep]):
             self._publish(result)
-        self._warn_about_new_problems()
+
+    def _sample_times_ns(self, stamp_ns: np.ndarray, receive_ns: np.ndarray,
+                         keep: np.ndarray) -> np.ndarray:
+        """Header stamps or receive times, ns.
+
+        A header stamp of 0 is legitimate once (simulation time starts there); a second one
+        means a driver that does not stamp. Those repeats are counted (``zero_stamps``); under
+        time_source auto the first of them switches the stream to receive times for good, as
+        offline evaluation does; under header they stay duplicates.
+        """
+        zeros_before = self._zero_stamped_messages
+        self._zero_stamped_messages += int(np.count_nonzero(keep & (stamp_ns == 0)))
+        self.zero_stamps = max(self._zero_stamped_messages - 1, 0)
+        if zeros_before < 2 <= self._zero_stamped_messages and self.stamps_from == 'header':
+            topic = self.subscription.topic_name
+            if self.values['time_source'] == 'auto':
+                self.stamps_from = 'receive'
+                self.pipeline.restart_segment()
+                self.get_logger().warning(
+                    f'{topic}: Imu header stamps stay 0 (the driver does not stamp its '
+                    'messages): receive times are used from now on (time_source: receive, '
+                    'zero_stamps in /diagnostics)')
+            else:
+                self.get_logger().warning(
+                    f'{topic}: Imu header stamps stay 0 (the driver does not stamp its '
+                    'messages): they are duplicates (zero_stamps in /diagnostics); '
+                    'time_source auto or receive evaluates them at their receive times')
+        return receive_ns if self.stamps_from == 'receive' else stamp_ns
 
     def _warn_about_new_problems(self) -> None:
         """One throttled log line whenever a problem counter has grown since the last one."""
         counters = self.pipeline.counters.as_dict()
         counters['undecodable'] = self.undecodable
+        counters['callback_errors'] = self.callback_errors
         grown = {name: counters[name] - self._reported.get(name, 0) for name in PROBLEMS
                  if counters[name] > self._reported.get(name, 0)}
         if not grown:
             return
         text = ', '.join(f'{count} {name.replace("_", " ")}' for name, count in grown.items())
+        if 'refused_blocks' in grown and self.pipeline.last_refusal:
+            text += f' (last: {self.pipeline.last_refusal})'
         # Throttled: a stream that is bad all the time says so every few seconds, not per batch;
         # what was not logged stays in the counters and is in the next line.
         if self.get_logger().warning(f'{self.subscription.topic_name}: {text} '
@@ -218,6 +289,11 @@ class ComfortEvaluator(Node):
             if value is not None:
                 self.comfort_publishers[name].publish(Float64(data=float(value)))
         self.diagnostics_publisher.publish(self.diagnostics(result))
+
+    def publish_diagnostics(self) -> None:
+        """/diagnostics now, with the labels of the latest window (on a timer: a sensor
+        that sends nothing, or only what is dropped, is seen there too)."""
+        self.diagnostics_publisher.publish(self.diagnostics(self.pipeline.latest))
 
     def whole_record_result(self) -> ComfortResult:
         """Offline evaluation of every sample received (needs ``keep_record``): the longest
@@ -240,7 +316,7 @@ class ComfortEvaluator(Node):
         status.hardware_id = self.frame_id or ''
         problems = (counters['dropped'] + counters['refused_blocks'] + self.wrong_frame
                     + counters['breaks'] + counters['clipped'] + self.wrong_type_publishers
-                    + self.undecodable)
+                    + self.undecodable + self.callback_errors + self.zero_stamps)
         status.level = DiagnosticStatus.OK if problems == 0 else DiagnosticStatus.WARN
         labels = [] if result is None else list(window_labels(result).items())
         status.message = '; '.join(f'{key}: {value}' for key, value in labels) or 'running'
@@ -249,6 +325,10 @@ class ComfortEvaluator(Node):
                  ('wrong_frame', str(self.wrong_frame)),
                  ('wrong_type_publishers', str(self.wrong_type_publishers)),
                  ('undecodable', str(self.undecodable)),
+                 ('callback_errors', str(self.callback_errors)),
+                 ('time_source', self.stamps_from),
+                 ('zero_stamps', str(self.zero_stamps)),
+                 ('last_refusal', self.pipeline.last_refusal),
                  *((key, str(value)) for key, value in counters.items()),
                  *((f'label_{key}', str(value)) for key, value in labels)]
         status.values = [KeyValue(key=key, value=value) for key, value in pairs]

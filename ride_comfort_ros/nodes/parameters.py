@@ -42,6 +42,9 @@ class ParameterSpec:
     maximum: float | None = None
     choices: tuple[str, ...] = ()
     read_only: bool = False
+    # A value outside [minimum, maximum] that means "not given" (0 Hz: estimate the rate). A
+    # ROS range cannot hold it, so such a spec declares no range and check() does it all.
+    unset_value: object = None
 
     def descriptor(self) -> ParameterDescriptor:
         unit = f' [{self.unit}]' if self.unit else ''
@@ -49,10 +52,13 @@ class ParameterSpec:
         if self.choices:
             constraints.append('one of: ' + ', '.join(self.choices))
         if self.minimum is not None or self.maximum is not None:
-            constraints.append(f'range {self.minimum} .. {self.maximum}')
+            unset = f'{self.unset_value} or ' if self.unset_value is not None else ''
+            constraints.append(f'{unset}range {self.minimum} .. {self.maximum}')
         descriptor = ParameterDescriptor(
             name=self.name, description=self.description + unit,
             additional_constraints='; '.join(constraints), read_only=self.read_only)
+        if self.unset_value is not None:
+            return descriptor
         if isinstance(self.default, float) and (self.minimum is not None
                                                 or self.maximum is not None):
             descriptor.floating_point_range = [FloatingPointRange(
@@ -71,19 +77,22 @@ class ParameterSpec:
             raise ParameterValueError(
                 f'parameter {self.name!r} must be one of {list(self.choices)}, got {value!r}',
                 self.name)
+        if self.unset_value is not None and value == self.unset_value:
+            return
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             if value != value:  # NaN
                 raise ParameterValueError(f'parameter {self.name!r} must be a number, got NaN',
                                           self.name)
             unit = f' {self.unit}' if self.unit else ''
+            unset = (f' (or {self.unset_value})' if self.unset_value is not None else '')
             if self.minimum is not None and value < self.minimum:
                 raise ParameterValueError(
-                    f'parameter {self.name!r} must be >= {self.minimum}{unit}, got {value}',
-                    self.name)
+                    f'parameter {self.name!r} must be >= {self.minimum}{unit}{unset}, '
+                    f'got {value}', self.name)
             if self.maximum is not None and value > self.maximum:
                 raise ParameterValueError(
-                    f'parameter {self.name!r} must be <= {self.maximum}{unit}, got {value}',
-                    self.name)
+                    f'parameter {self.name!r} must be <= {self.maximum}{unit}{unset}, '
+                    f'got {value}', self.name)
 
 
 def declare_parameters(node, specs: list[ParameterSpec]) -> dict[str, object]:
