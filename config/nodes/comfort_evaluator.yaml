@@ -20,4 +20,5 @@ comfort_evaluator:
     batch_size: 50
     keep_record: false          # true keeps every sample for a whole-ride result
     time_source: auto           # header, receive, or auto (receive times once stamps stay 0)
+    units: m/s2                 # of linear_acceleration: m/s2, g or mg (converted as received)
     diagnostics_period_s: 1.0   # /diagnostics on a timer, also from a silent sensor

@@ -26,6 +26,12 @@ from ride_comfort_ros.comfort.metrics import K_PRESETS
 from ride_comfort_ros.comfort.results import ComfortResult, InputAccount
 from ride_comfort_ros.comfort.sperling import VARIANTS
 from ride_comfort_ros.comfort.weighting import WEIGHTING_NAMES
+from ride_comfort_ros.io.accel_units import (
+    ACCEL_UNITS,
+    AccelerationUnitError,
+    to_mps2,
+    unit_mismatch_message,
+)
 from ride_comfort_ros.io.csv_records import RecordFileError, read_acceleration_csv
 from ride_comfort_ros.io.errors import BagError
 from ride_comfort_ros.io.sample_stream import StampedSampleConditioner, count_clipped
@@ -44,6 +50,10 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument('--json', action='store_true', help='print one JSON object')
     parser.add_argument('--rate', type=float, metavar='HZ',
                         help='sample rate when the file has no t column')
+    parser.add_argument('--units', choices=ACCEL_UNITS,
+                        help='unit of the acceleration columns, converted to m/s² as read '
+                             '(default m/s², and a record whose gravity is about 1 or 1000 '
+                             'is refused as one in g or mg)')
     for axis, default in (('x', 'Wd'), ('y', 'Wd'), ('z', 'Wk')):
         parser.add_argument(f'--weighting-{axis}', default=default, choices=WEIGHTING_NAMES,
                             help=f'ISO 2631-1 weighting of {axis} (default {default})')
@@ -111,8 +121,25 @@ def _progress_printer(enabled: bool):
     return show
 
 
-def read_bag_samples(path: str, topic: str, *, progress=None):
+def accel_in_mps2(accel, units: str | None) -> np.ndarray:
+    """Samples (n, 3) read in ``units`` as m/s². ``units`` None means m/s² unless the record's
+    gravity says g or mg, which is refused (:class:`AccelerationUnitError`) with the option
+    that converts it; a unit given explicitly is trusted."""
+    converted = to_mps2(accel, units or 'm/s2')
+    if units is None:
+        message = unit_mismatch_message(
+            converted, hint='pass --units {unit} to convert it (or --units m/s2 if it really '
+                            'is in m/s²)')
+        if message:
+            raise AccelerationUnitError(message)
+    return converted
+
+
+def read_bag_samples(path: str, topic: str, *, progress=None, units: str | None = 'm/s2'):
     """The bag's Imu samples on one uniform grid, and what had to be done to get them.
+
+    ``units``: of the bag's linear_acceleration, converted before anything else (None: m/s²,
+    checked, see :func:`accel_in_mps2`).
 
     The samples go through the stream conditioner that the evaluator node uses (so a bag gives
     what the node would give live): gaps up to 0.25 s are filled, implausible values dropped,
@@ -122,14 +149,15 @@ def read_bag_samples(path: str, topic: str, *, progress=None):
     from ride_comfort_ros.io.bags import read_imu_bag
 
     record = read_imu_bag(path, topic=topic, progress=progress)
+    accel = accel_in_mps2(record.accel, units)
     # The bag's rate (from all its stamps) is the most exact one; only when the rate changes
     # within the bag does every segment need its own estimate.
     conditioner = StampedSampleConditioner(nominal_rate_hz=record.sample_rate_hz,
                                            max_abs_value=MAX_ABS_ACCEL_MPS2)
-    blocks = conditioner.push(record.elapsed_s, record.accel)
+    blocks = conditioner.push(record.elapsed_s, accel)
     if conditioner.counters.rate_changes:
         conditioner = StampedSampleConditioner(max_abs_value=MAX_ABS_ACCEL_MPS2)
-        blocks = conditioner.push(record.elapsed_s, record.accel)
+        blocks = conditioner.push(record.elapsed_s, accel)
     segments: list[tuple[float, list[np.ndarray]]] = []  # (rate, parts) of each segment
     for block in blocks:
         if block.starts_segment or not segments:
@@ -170,12 +198,13 @@ def run(args: argparse.Namespace) -> int:
         if is_bag(args.file):
             interactive = sys.stderr.isatty() and not args.json
             accel, rate, information = read_bag_samples(
-                args.file, args.topic, progress=_progress_printer(interactive))
+                args.file, args.topic, progress=_progress_printer(interactive),
+                units=args.units)
             if interactive:
                 print(file=sys.stderr)
         else:
             record = read_acceleration_csv(args.file, rate_hz=args.rate)
-            accel, rate = record.accel, record.sample_rate_hz
+            accel, rate = accel_in_mps2(record.accel, args.units), record.sample_rate_hz
             _refuse_implausible(args.file, accel)
             information = InputAccount(source=record.source, kind='csv',
                                        samples_read=len(accel), samples_evaluated=len(accel))
@@ -186,6 +215,8 @@ def run(args: argparse.Namespace) -> int:
         result = evaluate_record(accel, rate, options=options)
     except (RecordFileError, BagError) as error:
         raise UsageError(str(error)) from None
+    except AccelerationUnitError as error:
+        raise UsageError(f'{args.file}: {error}') from None
     except ComfortError as error:
         raise UsageError(f'{args.file}: {error}') from None
     clipped = count_clipped(accel)

@@ -29,6 +29,7 @@ from ride_comfort_ros.comfort.weighting import (
     WEIGHTING_NAMES,
 )
 from ride_comfort_ros.comfort.windows import WindowResult
+from ride_comfort_ros.io.accel_units import ACCEL_UNITS, to_mps2, unit_mismatch
 from ride_comfort_ros.io.bags import decode_imu_cdr
 from ride_comfort_ros.nodes.parameters import ParameterSpec, declare_parameters
 from ride_comfort_ros.nodes.runner import run_node
@@ -47,7 +48,8 @@ TIME_SOURCES = ('auto', 'header', 'receive')
 
 # Counters that make the evaluator log a warning when they grow.
 PROBLEMS = ('non_finite', 'implausible', 'refused_blocks', 'duplicates', 'out_of_order',
-            'gaps', 'breaks', 'rate_changes', 'clipped', 'undecodable', 'callback_errors')
+            'gaps', 'breaks', 'rate_changes', 'clipped', 'undecodable', 'callback_errors',
+            'wrong_units')
 
 
 def window_values(result: WindowResult) -> dict[str, float | None]:
@@ -112,6 +114,9 @@ PARAMETERS = [
                   'Sample times: header stamps, receive times, or auto (header stamps until '
                   'one is 0, a driver that does not stamp, then receive times)',
                   choices=TIME_SOURCES),
+    ParameterSpec('units', 'm/s2',
+                  'Unit of linear_acceleration (m/s2 as REP-103 says; g or mg for drivers '
+                  'that log those), converted to m/s^2 as received', choices=ACCEL_UNITS),
     ParameterSpec('diagnostics_period_s', 1.0,
                   'Period of /diagnostics, also when no window completes (a silent sensor)',
                   's', 0.05, 3600.0),
@@ -133,6 +138,9 @@ class ComfortEvaluator(Node):
         self.undecodable = 0
         self.callback_errors = 0
         self.zero_stamps = 0  # messages stamped 0 after the first (see _sample_times_ns)
+        self.wrong_units = 0  # samples refused because their gravity says g or mg
+        self._accel_sum = np.zeros(3)  # of every finite sample in m/s², for the unit check
+        self._accel_count = 0
         self._zero_stamped_messages = 0
         self.stamps_from = 'receive' if self.values['time_source'] == 'receive' else 'header'
         self._reported: dict[str, int] = {}
@@ -234,8 +242,32 @@ class ComfortEvaluator(Node):
         keep = usable & ~wrong
         stamps_ns = self._sample_times_ns(decoded.stamp_ns, receive_ns, keep)
         stamps_s = stamps_ns[keep] * 1e-9
-        for result in self.pipeline.push(stamps_s, decoded.accel[keep]):
+        accel = to_mps2(decoded.accel[keep], self.values['units'])
+        if self._looks_like_another_unit(accel):
+            return
+        for result in self.pipeline.push(stamps_s, accel):
             self._publish(result)
+
+    def _looks_like_another_unit(self, accel_mps2: np.ndarray) -> bool:
+        """Refuse (count, log) samples while the mean gravity of the stream so far says g or
+        mg. Only with remove_gravity, which says the input carries gravity: without gravity a
+        mean of about 1 m/s² over a short start is possible."""
+        if not self.values['remove_gravity'] or not len(accel_mps2):
+            return False
+        finite = accel_mps2[np.isfinite(accel_mps2).all(axis=1)]
+        self._accel_sum += finite.sum(axis=0)
+        self._accel_count += len(finite)
+        unit = unit_mismatch(self._accel_sum / max(self._accel_count, 1))
+        if unit is None:
+            return False
+        self.wrong_units += len(accel_mps2)
+        gravity = float(np.linalg.norm(self._accel_sum / max(self._accel_count, 1)))
+        self.get_logger().error(
+            f'{self.subscription.topic_name}: mean gravity {gravity:.4g} m/s² with units '
+            f'{self.values["units"]}: the Imu looks like it is in {unit}; {self.wrong_units} '
+            f'samples refused so far (restart with -p units:={unit})',
+            throttle_duration_sec=5.0)
+        return True
 
     def _sample_times_ns(self, stamp_ns: np.ndarray, receive_ns: np.ndarray,
                          keep: np.ndarray) -> np.ndarray:
@@ -270,6 +302,7 @@ class ComfortEvaluator(Node):
         counters = self.pipeline.counters.as_dict()
         counters['undecodable'] = self.undecodable
         counters['callback_errors'] = self.callback_errors
+        counters['wrong_units'] = self.wrong_units
         grown = {name: counters[name] - self._reported.get(name, 0) for name in PROBLEMS
                  if counters[name] > self._reported.get(name, 0)}
         if not grown:
@@ -316,7 +349,8 @@ class ComfortEvaluator(Node):
         status.hardware_id = self.frame_id or ''
         problems = (counters['dropped'] + counters['refused_blocks'] + self.wrong_frame
                     + counters['breaks'] + counters['clipped'] + self.wrong_type_publishers
-                    + self.undecodable + self.callback_errors + self.zero_stamps)
+                    + self.undecodable + self.callback_errors + self.zero_stamps
+                    + self.wrong_units)
         status.level = DiagnosticStatus.OK if problems == 0 else DiagnosticStatus.WARN
         labels = [] if result is None else list(window_labels(result).items())
         status.message = '; '.join(f'{key}: {value}' for key, value in labels) or 'running'
@@ -328,6 +362,8 @@ class ComfortEvaluator(Node):
                  ('callback_errors', str(self.callback_errors)),
                  ('time_source', self.stamps_from),
                  ('zero_stamps', str(self.zero_stamps)),
+                 ('units', self.values['units']),
+                 ('wrong_units', str(self.wrong_units)),
                  ('last_refusal', self.pipeline.last_refusal),
                  *((key, str(value)) for key, value in counters.items()),
                  *((f'label_{key}', str(value)) for key, value in labels)]

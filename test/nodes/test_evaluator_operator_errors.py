@@ -153,3 +153,24 @@ def test_diagnostics_come_on_a_timer_when_every_message_is_in_a_wrong_frame(
                       lambda: any(v['wrong_frame'] == str(len(stamps)) for _s, v in received),
                       5.0)
     assert harness.evaluator.window_results == 0
+
+
+# --- item 7: acceleration in g or mg ----------------------------------------------------------
+
+@pytest.mark.parametrize(('unit', 'factor'), [('g', 9.80665), ('mg', 9.80665e-3)])
+def test_an_imu_in_g_or_mg_is_refused_counted_and_evaluated_with_units(
+        harness_factory, spin_until, unit, factor):
+    stamps, signal = sine_ride(6.0, (0.0, 0.0, 0.5), (1.0, 1.0, 5.0))
+    refusing = harness_factory(window_s=4.0, hop_s=1.0)
+    refusing.feed(spin_until, stamps, signal / factor)
+    assert refusing.evaluator.wrong_units == len(stamps)
+    assert refusing.evaluator.pipeline.counters.received == 0
+    assert all(not series for series in refusing.values.values())
+    status, values = refusing.status()
+    assert status.level == status.WARN and values['wrong_units'] == str(len(stamps))
+    refusing.close()
+    converting = harness_factory(window_s=4.0, hop_s=1.0, units=unit)
+    converting.feed(spin_until, stamps, signal / factor)
+    assert converting.evaluator.wrong_units == 0
+    assert converting.values['aw_z'][-1] == pytest.approx(
+        closed_form_aw(0.5, 5.0, 'Wk'), rel=CLOSED_FORM_TOLERANCE)
