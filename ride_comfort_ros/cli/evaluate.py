@@ -167,6 +167,10 @@ def read_bag_samples(path: str, topic: str, *, progress=None, units: str | None 
     rate, longest = max(joined, key=lambda segment: len(segment[1]) / segment[0],
                         default=(record.sample_rate_hz, np.empty((0, 3))))
     notes = list(record.problems.describe())
+    implausible = conditioner.counters.implausible
+    if implausible:
+        notes.append(f'{implausible} samples beyond the plausible {MAX_ABS_ACCEL_MPS2:g} m/s² '
+                     '(corrupt, or a wrong unit) were dropped and refilled by interpolation')
     if len(segments) > 1:
         notes.append(f'the stream breaks into {len(segments)} segments; the longest '
                      f'({len(longest)} of {record.n_samples} samples, {len(longest) / rate:.1f} s '

@@ -13,12 +13,15 @@ import math
 from pathlib import Path
 import time
 
+import numpy as np
+
 from ride_comfort_ros.cli import UsageError
 from ride_comfort_ros.comfort.errors import ComfortError
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions
 from ride_comfort_ros.comfort.metrics import K_PRESETS
 from ride_comfort_ros.comfort.sperling import VARIANTS
 from ride_comfort_ros.comfort.weighting import WEIGHTING_NAMES
+from ride_comfort_ros.pipeline import MAX_ABS_ACCEL_MPS2
 from ride_comfort_ros.roughness.units import mps_from_kmh
 
 BAG_FILE_SUFFIXES = ('.db3', '.mcap', '.yaml')
@@ -110,15 +113,21 @@ def is_bag(path: Path) -> bool:
 def _bag_report(path: Path, args, options):
     from ride_comfort_ros.io.bags import read_imu_bag
     from ride_comfort_ros.report import build_record_report
+    from ride_comfort_ros.report.data import refill_implausible
 
     record = read_imu_bag(path, topic=args.topic)
     notes = [f'{record.n_samples} samples from {record.storage} storage, frame '
              f'{record.frame_id!r}, times from the {record.time_source} stamps; analysed as '
              f'uniformly sampled at the median rate {record.sample_rate_hz:.6g} Hz']
+    accel, refilled = refill_implausible(record.accel)
+    problems = list(record.problems.describe())
+    if refilled:
+        problems.append(f'{refilled} samples beyond the plausible {MAX_ABS_ACCEL_MPS2:g} m/s² '
+                        '(corrupt, or a wrong unit) were replaced by interpolation')
     return build_record_report(
-        record.accel, record.sample_rate_hz, options=options, title=path.name,
+        accel, record.sample_rate_hz, options=options, title=path.name,
         source=f'rosbag2 bag {record.path}, topic {record.topic}',
-        problems=record.problems.describe(), notes=notes)
+        problems=problems, notes=notes)
 
 
 def _csv_report(path: Path, args, options):
@@ -126,8 +135,23 @@ def _csv_report(path: Path, args, options):
     from ride_comfort_ros.report import build_record_report
 
     record = read_acceleration_csv(path, rate_hz=args.rate)
+    _refuse_implausible(path, record.accel)
     return build_record_report(record.accel, record.sample_rate_hz, options=options,
                                title=path.name, source=f'CSV file {record.source}')
+
+
+def _refuse_implausible(path: Path, accel) -> None:
+    """A CSV value beyond the plausible range is refused naming its row, as ``evaluate``
+    does (the CSV row of sample k is k + 2: the header is row 1)."""
+    from ride_comfort_ros.report.data import implausible_rows
+
+    rows = implausible_rows(accel)
+    if rows.size:
+        row = int(rows[0])
+        column = int(np.flatnonzero(np.abs(accel[row]) > MAX_ABS_ACCEL_MPS2)[0])
+        raise UsageError(f'{path}: row {row + 2}, column a{"xyz"[column]}: acceleration '
+                         f'{accel[row, column]:.6g} m/s² is beyond the plausible '
+                         f'{MAX_ABS_ACCEL_MPS2:g} m/s² (wrong unit, or a corrupt value?)')
 
 
 def _vehicle_report(args, options):

@@ -44,7 +44,10 @@ def mean_gravity(accel_mps2) -> float:
     finite = data[np.isfinite(data).all(axis=1)]
     if not len(finite):
         return float('nan')
-    return float(np.linalg.norm(finite.mean(axis=0)))
+    # A corrupt 1e300 makes the norm overflow to inf, which is in no unit's band: the check
+    # of plausible values, after this one, names it.
+    with np.errstate(over='ignore', invalid='ignore'):
+        return float(np.linalg.norm(finite.mean(axis=0)))
 
 
 def unit_mismatch(accel_mps2) -> str | None:
