@@ -158,7 +158,8 @@ class ComfortEvaluator(Node):
         self.diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.flush_timer = self.create_timer(0.1, self.flush)
         self.wrong_type_publishers = 0
-        self.type_check_timer = self.create_timer(2.0, self.check_publisher_types)
+        self.other_comfort_publishers = 0
+        self.type_check_timer = self.create_timer(2.0, self.check_graph)
         self.diagnostics_timer = self.create_timer(
             self.values['diagnostics_period_s'], self.publish_diagnostics)
 
@@ -192,6 +193,26 @@ class ComfortEvaluator(Node):
         self._receive_ns.append(self.get_clock().now().nanoseconds)
         if len(self._raw) >= self.values['batch_size']:
             self.flush()
+
+    def check_graph(self) -> None:
+        """The timer's look at the graph: foreign types on our input, others on our output."""
+        self.check_publisher_types()
+        self.check_other_comfort_publishers()
+
+    def check_other_comfort_publishers(self) -> int:
+        """Count (and warn about) publishers other than ours on our comfort topics: a second
+        evaluator with the same name and namespace publishes there too, and a subscriber
+        then gets both streams of values, alternating."""
+        topic = self.comfort_publishers['aw_z'].topic_name
+        others = max(len(self.get_publishers_info_by_topic(topic)) - 1, 0)
+        if others and others != self.other_comfort_publishers:
+            names = sorted({f'{info.node_namespace.rstrip("/")}/{info.node_name}'
+                            for info in self.get_publishers_info_by_topic(topic)})
+            self.get_logger().warning(
+                f'{topic} has {others} other publisher(s) ({", ".join(names)}): their values '
+                'mix with ours; give each evaluator its own name or namespace (-r __ns:=/car1)')
+        self.other_comfort_publishers = others
+        return others
 
     def check_publisher_types(self) -> int:
         """Count (and warn about) publishers of another message type on our topic."""
@@ -350,7 +371,7 @@ class ComfortEvaluator(Node):
         problems = (counters['dropped'] + counters['refused_blocks'] + self.wrong_frame
                     + counters['breaks'] + counters['clipped'] + self.wrong_type_publishers
                     + self.undecodable + self.callback_errors + self.zero_stamps
-                    + self.wrong_units)
+                    + self.wrong_units + self.other_comfort_publishers)
         status.level = DiagnosticStatus.OK if problems == 0 else DiagnosticStatus.WARN
         labels = [] if result is None else list(window_labels(result).items())
         status.message = '; '.join(f'{key}: {value}' for key, value in labels) or 'running'
@@ -358,6 +379,7 @@ class ComfortEvaluator(Node):
         pairs = [('sample_rate_hz', f'{rate:.3f}' if rate else 'estimating'),
                  ('wrong_frame', str(self.wrong_frame)),
                  ('wrong_type_publishers', str(self.wrong_type_publishers)),
+                 ('other_comfort_publishers', str(self.other_comfort_publishers)),
                  ('undecodable', str(self.undecodable)),
                  ('callback_errors', str(self.callback_errors)),
                  ('time_source', self.stamps_from),

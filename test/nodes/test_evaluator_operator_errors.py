@@ -174,3 +174,32 @@ def test_an_imu_in_g_or_mg_is_refused_counted_and_evaluated_with_units(
     assert converting.evaluator.wrong_units == 0
     assert converting.values['aw_z'][-1] == pytest.approx(
         closed_form_aw(0.5, 5.0, 'Wk'), rel=CLOSED_FORM_TOLERANCE)
+
+
+# --- item 16: a second evaluator on the same comfort topics -----------------------------------
+
+def test_a_second_evaluator_with_the_same_name_is_noticed_by_both(ros_context, spin_until):
+    from rclpy.executors import SingleThreadedExecutor
+
+    # Both with the default name and namespace: the same comfort/* topics.
+    first = ComfortEvaluator(context=ros_context)
+    second = ComfortEvaluator(context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(first)
+    executor.add_node(second)
+    try:
+        assert spin_until(executor, lambda: first.check_other_comfort_publishers() == 1
+                          and second.check_other_comfort_publishers() == 1, 10.0)
+        status = first.diagnostics().status[0]
+        assert {p.key: p.value for p in status.values}['other_comfort_publishers'] == '1'
+        assert status.level == status.WARN
+    finally:
+        executor.shutdown()
+        second.destroy_node()
+        first.destroy_node()
+
+
+def test_an_evaluator_alone_sees_no_other_comfort_publisher(harness_factory, spin_until):
+    harness = harness_factory()
+    spin_until(harness.executor, lambda: False, 0.5)  # time for discovery
+    assert harness.evaluator.check_other_comfort_publishers() == 0
