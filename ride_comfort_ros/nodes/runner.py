@@ -8,8 +8,10 @@ instead of a traceback; Ctrl-C and an external shutdown end it cleanly.
 from contextlib import contextmanager
 import os
 import re
+import signal
 import sys
 import tempfile
+import threading
 
 import rclpy
 from rclpy.exceptions import NameValidationException, ParameterException
@@ -61,6 +63,55 @@ def _stderr_kept_back_on_failure():
             os.close(saved)
 
 
+@contextmanager
+def _interrupts_ignored():
+    """Ignore SIGINT inside the block, in the main thread, then restore the handler.
+
+    Shutting down must finish: a second Ctrl-C (or the first one raised late, once Python
+    gets to it) inside ``destroy_node`` or the executor's shutdown would otherwise end it
+    with a KeyboardInterrupt traceback.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+class _StopRequest:
+    """SIGINT handler of the spin loop. The first Ctrl-C asks the loop to stop once the
+    callback running now returns: raised inside a callback (inside sosfilt, under load), a
+    KeyboardInterrupt is logged by the executor as a fatal error with its stack. A second
+    Ctrl-C, if the loop is still busy, interrupts at once."""
+
+    def __init__(self):
+        self.requested = False
+
+    def __call__(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+
+@contextmanager
+def _interrupts_as_stop_requests():
+    """A :class:`_StopRequest` as the SIGINT handler inside the block (main thread only; the
+    handler before it comes back afterwards). It replaces rclpy's own, which raises
+    KeyboardInterrupt wherever Python is."""
+    stop = _StopRequest()
+    if threading.current_thread() is not threading.main_thread():
+        yield stop
+        return
+    previous = signal.signal(signal.SIGINT, stop)
+    try:
+        yield stop
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def run_node(node_class, args=None) -> int:
     """Create ``node_class()`` and spin it until shutdown; return the exit status.
 
@@ -74,6 +125,9 @@ def run_node(node_class, args=None) -> int:
     try:
         with _stderr_kept_back_on_failure():
             rclpy.init(args=args)
+    except KeyboardInterrupt:
+        rclpy.try_shutdown()
+        return 0
     except (rclpy_implementation.RCLError, rclpy_implementation.UnknownROSArgsError) as error:
         # The arguments are parsed here: '-p bag:=', '--params-file /missing.yaml', ...
         print(f'{node_class.__name__}: cannot start: {ros_arguments_message(error)}',
@@ -82,7 +136,8 @@ def run_node(node_class, args=None) -> int:
     try:
         node = node_class()
     except (KeyboardInterrupt, ExternalShutdownException):
-        rclpy.try_shutdown()
+        with _interrupts_ignored():
+            rclpy.try_shutdown()
         return 0
     except (RideComfortError, ParameterException, NameValidationException) as error:
         # Configuration only: our own errors (an unknown vehicle, a parameter out of range, a
@@ -98,12 +153,15 @@ def run_node(node_class, args=None) -> int:
     executor = EventsExecutor()
     try:
         executor.add_node(node)
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=SPIN_STEP_S)
+        with _interrupts_as_stop_requests() as stop:
+            while rclpy.ok() and not stop.requested:
+                executor.spin_once(timeout_sec=SPIN_STEP_S)
     except (KeyboardInterrupt, ExternalShutdownException):
+        # A second Ctrl-C in a busy callback, or a shutdown from elsewhere: as quiet.
         pass
     finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+        with _interrupts_ignored():
+            executor.shutdown()
+            node.destroy_node()
+            rclpy.try_shutdown()
     return int(getattr(node, 'exit_status', 0) or 0)

@@ -81,3 +81,37 @@ def test_an_error_while_spinning_is_not_called_a_start_up_error(ros_environment)
 
     with pytest.raises(RideComfortError, match='inside a callback'):
         _run_in_process(FailsLater)
+
+
+# Ctrl-C twice: once inside a callback (as under load, inside sosfilt), once more while the
+# node is being destroyed. The signals are real (os.kill), in a child, as a user presses them.
+_INTERRUPTED_NODE = '''
+import os, signal
+from rclpy.node import Node
+from ride_comfort_ros.nodes.runner import run_node
+
+class Interrupted(Node):
+    def __init__(self):
+        super().__init__('interrupted')
+        self.create_timer(0.05, self._busy)
+
+    def _busy(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        sum(range(10 ** 6))  # the interrupt lands in the middle of work
+
+    def destroy_node(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        sum(range(10 ** 6))
+        super().destroy_node()
+        print('destroyed', flush=True)
+
+raise SystemExit(run_node(Interrupted, args=['--ros-args']))
+'''
+
+
+def test_ctrl_c_in_a_callback_and_again_while_destroying_ends_quietly(ros_environment):
+    done = subprocess.run([sys.executable, '-c', _INTERRUPTED_NODE], env=ros_environment,
+                          capture_output=True, text=True, timeout=60)
+    # Neither a traceback nor the executor's "Exception in 'timers' callback" with its stack.
+    assert 'Traceback' not in done.stderr and 'Exception in' not in done.stderr, done.stderr
+    assert done.returncode == 0 and 'destroyed' in done.stdout
