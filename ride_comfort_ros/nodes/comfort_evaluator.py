@@ -162,6 +162,22 @@ class ComfortEvaluator(Node):
         self.type_check_timer = self.create_timer(2.0, self.check_graph)
         self.diagnostics_timer = self.create_timer(
             self.values['diagnostics_period_s'], self.publish_diagnostics)
+        self.get_logger().info(self.start_up_line())
+
+    def start_up_line(self) -> str:
+        """What the node evaluates: topic, frame, rate, window (logged once at start-up)."""
+        values = self.values
+        rate = (f'{values["nominal_rate_hz"]:g} Hz' if values['nominal_rate_hz']
+                else 'rate estimated from the stamps')
+        frame = (f'frame {self.frame_id!r}' if self.frame_id
+                 else 'frame of the first message')
+        qos = 'reliable' if values['reliable'] else 'best effort'
+        times = {'auto': 'header stamps (receive times if they stay 0)',
+                 'header': 'header stamps', 'receive': 'receive times'}[values['time_source']]
+        return (f'evaluating {self.subscription.topic_name} ({qos}, {frame}, {rate}, '
+                f'{values["units"]}, times from {times}): window '
+                f'{values["window_s"]:g} s, hop {values["hop_s"]:g} s, publishing on '
+                f'{self.comfort_publishers["aw_z"].topic_name.rsplit("/", 1)[0]}/*')
 
     def _settings(self) -> PipelineSettings:
         values = self.values

@@ -7,6 +7,7 @@ which ROS does not pass through range checks or the on-set callback. Later chang
 """
 
 from dataclasses import dataclass
+import difflib
 
 from rcl_interfaces.msg import (
     FloatingPointRange,
@@ -95,14 +96,59 @@ class ParameterSpec:
                     f'got {value}', self.name)
 
 
+# Parameters every rclpy node has, or that rclpy reads itself: not typos.
+ROS_OWN_PARAMETERS = ('use_sim_time', 'start_type_description_service')
+ROS_OWN_PREFIXES = ('qos_overrides.',)
+
+
 def declare_parameters(node, specs: list[ParameterSpec]) -> dict[str, object]:
-    """Declare ``specs`` on ``node``; return their (validated) values by name."""
+    """Declare ``specs`` on ``node``; return their (validated) values by name.
+
+    An integer given for a floating-point parameter (``-p window_s:=20``) is taken as that
+    number, which rclpy alone refuses as the wrong type. An override that names no parameter
+    of the node (a typo such as ``windw_s`` in a parameter file) is logged as a warning:
+    rclpy ignores it in silence.
+    """
+    overrides = _overrides(node)
+    _integers_as_floats(specs, overrides)
     values = {}
     for spec in specs:
         value = node.declare_parameter(spec.name, spec.default, spec.descriptor()).value
         spec.check(value)
         values[spec.name] = value
+    names = [spec.name for spec in specs]
+    for name in unknown_overrides(specs, overrides):
+        close = difflib.get_close_matches(name, names, n=1)
+        hint = f'did you mean {close[0]!r}?' if close else f'known: {", ".join(names)}'
+        node.get_logger().warning(
+            f'parameter {name!r} is not a parameter of {node.get_name()} and is ignored '
+            f'({hint})')
     return values
+
+
+def _overrides(node) -> dict:
+    """The node's parameter overrides by name (command line, parameter files, constructor).
+    rclpy keeps them in ``_parameter_overrides`` and has no public accessor for them."""
+    return getattr(node, '_parameter_overrides', None) or {}
+
+
+def _integers_as_floats(specs: list[ParameterSpec], overrides: dict) -> None:
+    from rclpy.parameter import Parameter
+
+    for spec in specs:
+        given = overrides.get(spec.name)
+        if (isinstance(spec.default, float) and given is not None
+                and given.type_ == Parameter.Type.INTEGER):
+            overrides[spec.name] = Parameter(spec.name, Parameter.Type.DOUBLE,
+                                             float(given.value))
+
+
+def unknown_overrides(specs: list[ParameterSpec], overrides) -> list[str]:
+    """Names among ``overrides`` that are neither in ``specs`` nor rclpy's own, sorted."""
+    known = {spec.name for spec in specs}
+    return sorted(name for name in overrides
+                  if name not in known and name not in ROS_OWN_PARAMETERS
+                  and not name.startswith(ROS_OWN_PREFIXES))
 
 
 def validate_change(specs: list[ParameterSpec], parameters) -> SetParametersResult:

@@ -96,7 +96,10 @@ class VehicleDynamics(Node):
             self._check_channels(chunk.channel_names)
         except MessageLayoutError as error:
             self.rejected_chunks += 1
-            self.get_logger().error(f'roughness chunk rejected: {error}')
+            # Throttled: a mismatched publisher sends ten chunks a second, all alike.
+            self.get_logger().error(
+                f'roughness chunk rejected: {error} ({self.rejected_chunks} so far)',
+                throttle_duration_sec=5.0)
             return
         if self._is_repeat(chunk.first_index, chunk.sample_rate_hz):
             self.repeated_chunks += 1

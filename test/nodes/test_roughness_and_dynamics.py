@@ -220,3 +220,29 @@ def test_consumer_pacing_resends_what_a_late_vehicle_model_missed(
     assert dynamics.lost_samples == 0
     assert dynamics.samples_done == dynamics.expected_index   # from sample 0, no hole
     assert publisher.consumer_timeouts == 0
+
+
+def test_a_vehicle_mismatch_is_counted_per_chunk_but_logged_throttled(
+        ros_context, graph, spin_until, capfd):
+    # The publisher's channels are the coach's, the model is the car's: every chunk is
+    # rejected. It used to log one ERROR per chunk (211 lines in 11 s).
+    executor, add = graph
+    publisher = add(RoughnessPublisher(context=ros_context, parameter_overrides=overrides(
+        vehicle='icf_coach', pacing='manual', speed_mps=10.0, sample_rate_hz=100.0,
+        chunk_duration_s=0.1)))
+    dynamics = add(VehicleDynamics(context=ros_context,
+                                   parameter_overrides=overrides(vehicle='four_wheeler')))
+    sender = add(rclpy.create_node('chunk_sender', context=ros_context))
+    roughness = sender.create_publisher(JointTrajectory, 'roughness', RELIABLE)
+    assert spin_until(executor, lambda: roughness.get_subscription_count() > 0, 5.0)
+    count = publisher.chunk_samples
+    for index in range(20):
+        u, u_dot = publisher.generator.generate(count)
+        roughness.publish(roughness_chunk_to_message(RoughnessChunk(
+            first_index=index * count, sample_rate_hz=publisher.sample_rate_hz,
+            channel_names=list(publisher.generator.channel_names),
+            distance_m=np.zeros(count), speed_mps=np.full(count, 10.0), u=u, u_dot=u_dot),
+            'base_link'))
+    assert spin_until(executor, lambda: dynamics.rejected_chunks == 20, 10.0)
+    logged = capfd.readouterr().err
+    assert logged.count('roughness chunk rejected') == 1, logged
