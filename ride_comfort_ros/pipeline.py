@@ -27,7 +27,7 @@ import weakref
 
 import numpy as np
 
-from ride_comfort_ros.comfort.errors import ComfortError, SignalShapeError
+from ride_comfort_ros.comfort.errors import ComfortError, OptionError, SignalShapeError
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions, evaluate_record
 from ride_comfort_ros.comfort.orientation import GravityTiltRemover
 from ride_comfort_ros.comfort.results import ComfortResult, SegmentsAccount
@@ -68,12 +68,12 @@ class PipelineSettings:
 
     def __post_init__(self):
         if not self.max_abs_accel_mps2 > 0.0:
-            raise ValueError(f'max_abs_accel_mps2 must be > 0 m/s², got '
+            raise OptionError(f'max_abs_accel_mps2 must be > 0 m/s², got '
                              f'{self.max_abs_accel_mps2}')
         if not self.window_s > 0.0:
-            raise ValueError(f'window_s must be > 0 s, got {self.window_s}')
+            raise OptionError(f'window_s must be > 0 s, got {self.window_s}')
         if not 0.0 < self.hop_s <= self.window_s:
-            raise ValueError(
+            raise OptionError(
                 f'hop_s must be > 0 s and <= window_s ({self.window_s} s), got {self.hop_s}')
 
 
