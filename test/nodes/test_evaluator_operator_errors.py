@@ -168,7 +168,6 @@ def test_an_imu_in_g_or_mg_is_refused_counted_and_evaluated_with_units(
     assert all(not series for series in refusing.values.values())
     status, values = refusing.status()
     assert status.level == status.WARN and values['wrong_units'] == str(len(stamps))
-    refusing.close()
     converting = harness_factory(window_s=4.0, hop_s=1.0, units=unit)
     converting.feed(spin_until, stamps, signal / factor)
     assert converting.evaluator.wrong_units == 0
