@@ -29,6 +29,12 @@ from ride_comfort_ros.comfort.results import ComfortResult, InputAccount
 from ride_comfort_ros.comfort.scales import en12299_mean_comfort_label, label_safe_text
 from ride_comfort_ros.comfort.sperling import VARIANTS
 from ride_comfort_ros.comfort.weighting import WEIGHTING_NAMES
+from ride_comfort_ros.io.accel_units import (
+    ACCEL_UNITS,
+    AccelerationUnitError,
+    to_mps2,
+    unit_mismatch_message,
+)
 from ride_comfort_ros.io.csv_records import RecordFileError, read_acceleration_csv
 from ride_comfort_ros.io.errors import BagError
 from ride_comfort_ros.io.sample_stream import StampedSampleConditioner, count_clipped
@@ -48,6 +54,10 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument('--json', action='store_true', help='print one JSON object')
     parser.add_argument('--rate', type=float, metavar='HZ',
                         help='sample rate when the file has no t column')
+    parser.add_argument('--units', choices=ACCEL_UNITS,
+                        help='unit of the acceleration columns, converted to m/s² as read '
+                             '(default m/s², and a record whose gravity is about 1 or 1000 '
+                             'is refused as one in g or mg)')
     for axis, default in (('x', 'Wd'), ('y', 'Wd'), ('z', 'Wk')):
         parser.add_argument(f'--weighting-{axis}', default=default, choices=WEIGHTING_NAMES,
                             help=f'ISO 2631-1 weighting of {axis} (default {default})')
@@ -162,15 +172,32 @@ class BagSegments:
                    key=lambda k: len(self.segments[k][2]) / self.segments[k][1])
 
 
-def condition_bag(path: str, topic: str | None, *, progress=None) -> BagSegments:
+def accel_in_mps2(accel, units: str | None) -> np.ndarray:
+    """Samples (n, 3) read in ``units`` as m/s². ``units`` None means m/s² unless the record's
+    gravity says g or mg, which is refused (:class:`AccelerationUnitError`) with the option
+    that converts it; a unit given explicitly is trusted."""
+    converted = to_mps2(accel, units or 'm/s2')
+    if units is None:
+        message = unit_mismatch_message(
+            converted, hint='pass --units {unit} to convert it (or --units m/s2 if it really '
+                            'is in m/s²)')
+        if message:
+            raise AccelerationUnitError(message)
+    return converted
+
+
+def condition_bag(path: str, topic: str | None, *, progress=None,
+                  units: str | None = 'm/s2') -> BagSegments:
     """Read an Imu topic and put it through the stream conditioner the evaluator node uses:
     gaps up to 0.25 s filled, implausible values dropped, a long gap or a change of rate
-    starting a new segment with its own rate."""
+    starting a new segment with its own rate. ``units``: of the bag's linear_acceleration,
+    converted before anything else (None: m/s², checked, see :func:`accel_in_mps2`)."""
     from ride_comfort_ros.io.bags import read_imu_bag
 
     if topic is None:
         topic = only_imu_topic(path)
     record = read_imu_bag(path, topic=topic, progress=progress)
+    accel = accel_in_mps2(record.accel, units)
 
     def conditioned(nominal_rate_hz):
         conditioner = StampedSampleConditioner(nominal_rate_hz=nominal_rate_hz,
@@ -181,7 +208,7 @@ def condition_bag(path: str, topic: str | None, *, progress=None) -> BagSegments
         edges = [0, *range(first, record.n_samples, 4096), record.n_samples]
         return conditioner, [block for start, stop in itertools.pairwise(edges)
                              for block in conditioner.push(record.elapsed_s[start:stop],
-                                                           record.accel[start:stop])]
+                                                           accel[start:stop])]
 
     # The bag's rate (from all its stamps) is the most exact one; only when the rate changes
     # within the bag does every segment need its own estimate.
@@ -205,6 +232,10 @@ def bag_input_account(bag: BagSegments):
     else:
         _, rate, longest = bag.segments[bag.longest]
     notes = list(record.problems.describe())
+    implausible = bag.conditioner.counters.implausible
+    if implausible:
+        notes.append(f'{implausible} samples beyond the plausible {MAX_ABS_ACCEL_MPS2:g} m/s² '
+                     '(corrupt, or a wrong unit) were dropped and refilled by interpolation')
     if len(bag.segments) > 1:
         notes.append(f'the stream breaks into {len(bag.segments)} segments; the longest '
                      f'({len(longest)} of {record.n_samples} samples, {len(longest) / rate:.1f} s '
@@ -219,15 +250,19 @@ def bag_input_account(bag: BagSegments):
     return longest, rate, information
 
 
-def read_bag_samples(path: str, topic: str | None, *, progress=None):
+def read_bag_samples(path: str, topic: str | None, *, progress=None,
+                     units: str | None = 'm/s2'):
     """The bag's Imu samples on one uniform grid, and what had to be done to get them.
+
+    ``units``: of the bag's linear_acceleration, converted before anything else (None: m/s²,
+    checked, see :func:`accel_in_mps2`).
 
     The samples go through the stream conditioner that the evaluator node uses (so a bag gives
     what the node would give live): gaps up to 0.25 s are filled, implausible values dropped,
     and if the stream breaks (a long gap, a change of rate), the longest segment in time is
     evaluated, at its own rate, and the rest reported.
     """
-    return bag_input_account(condition_bag(path, topic, progress=progress))
+    return bag_input_account(condition_bag(path, topic, progress=progress, units=units))
 
 
 def refuse_implausible(path: str, accel: np.ndarray) -> None:
@@ -265,12 +300,13 @@ def run(args: argparse.Namespace) -> int:
         if is_bag(args.file):
             interactive = sys.stderr.isatty() and not args.json
             accel, rate, information = read_bag_samples(
-                args.file, args.topic, progress=_progress_printer(interactive))
+                args.file, args.topic, progress=_progress_printer(interactive),
+                units=args.units)
             if interactive:
                 print(file=sys.stderr)
         else:
             record = read_acceleration_csv(args.file, rate_hz=args.rate)
-            accel, rate = record.accel, record.sample_rate_hz
+            accel, rate = accel_in_mps2(record.accel, args.units), record.sample_rate_hz
             refuse_implausible(args.file, accel)
             information = InputAccount(source=record.source, kind='csv',
                                        samples_read=len(accel), samples_evaluated=len(accel))
@@ -281,6 +317,8 @@ def run(args: argparse.Namespace) -> int:
         result = evaluate_record(accel, rate, options=options)
     except (RecordFileError, BagError) as error:
         raise UsageError(str(error)) from None
+    except AccelerationUnitError as error:
+        raise UsageError(f'{args.file}: {error}') from None
     except ComfortError as error:
         raise UsageError(f'{args.file}: {error}') from None
     result = with_input_account(result, accel, information)

@@ -7,6 +7,7 @@ which ROS does not pass through range checks or the on-set callback. Later chang
 """
 
 from dataclasses import dataclass
+import difflib
 
 from rcl_interfaces.msg import (
     FloatingPointRange,
@@ -42,6 +43,9 @@ class ParameterSpec:
     maximum: float | None = None
     choices: tuple[str, ...] = ()
     read_only: bool = False
+    # A value outside [minimum, maximum] that means "not given" (0 Hz: estimate the rate). A
+    # ROS range cannot hold it, so such a spec declares no range and check() does it all.
+    unset_value: object = None
 
     def descriptor(self) -> ParameterDescriptor:
         unit = f' [{self.unit}]' if self.unit else ''
@@ -49,10 +53,13 @@ class ParameterSpec:
         if self.choices:
             constraints.append('one of: ' + ', '.join(self.choices))
         if self.minimum is not None or self.maximum is not None:
-            constraints.append(f'range {self.minimum} .. {self.maximum}')
+            unset = f'{self.unset_value} or ' if self.unset_value is not None else ''
+            constraints.append(f'{unset}range {self.minimum} .. {self.maximum}')
         descriptor = ParameterDescriptor(
             name=self.name, description=self.description + unit,
             additional_constraints='; '.join(constraints), read_only=self.read_only)
+        if self.unset_value is not None:
+            return descriptor
         if isinstance(self.default, float) and (self.minimum is not None
                                                 or self.maximum is not None):
             descriptor.floating_point_range = [FloatingPointRange(
@@ -71,29 +78,77 @@ class ParameterSpec:
             raise ParameterValueError(
                 f'parameter {self.name!r} must be one of {list(self.choices)}, got {value!r}',
                 self.name)
+        if self.unset_value is not None and value == self.unset_value:
+            return
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             if value != value:  # NaN
                 raise ParameterValueError(f'parameter {self.name!r} must be a number, got NaN',
                                           self.name)
             unit = f' {self.unit}' if self.unit else ''
+            unset = (f' (or {self.unset_value})' if self.unset_value is not None else '')
             if self.minimum is not None and value < self.minimum:
                 raise ParameterValueError(
-                    f'parameter {self.name!r} must be >= {self.minimum}{unit}, got {value}',
-                    self.name)
+                    f'parameter {self.name!r} must be >= {self.minimum}{unit}{unset}, '
+                    f'got {value}', self.name)
             if self.maximum is not None and value > self.maximum:
                 raise ParameterValueError(
-                    f'parameter {self.name!r} must be <= {self.maximum}{unit}, got {value}',
-                    self.name)
+                    f'parameter {self.name!r} must be <= {self.maximum}{unit}{unset}, '
+                    f'got {value}', self.name)
+
+
+# Parameters every rclpy node has, or that rclpy reads itself: not typos.
+ROS_OWN_PARAMETERS = ('use_sim_time', 'start_type_description_service')
+ROS_OWN_PREFIXES = ('qos_overrides.',)
 
 
 def declare_parameters(node, specs: list[ParameterSpec]) -> dict[str, object]:
-    """Declare ``specs`` on ``node``; return their (validated) values by name."""
+    """Declare ``specs`` on ``node``; return their (validated) values by name.
+
+    An integer given for a floating-point parameter (``-p window_s:=20``) is taken as that
+    number, which rclpy alone refuses as the wrong type. An override that names no parameter
+    of the node (a typo such as ``windw_s`` in a parameter file) is logged as a warning:
+    rclpy ignores it in silence.
+    """
+    overrides = _overrides(node)
+    _integers_as_floats(specs, overrides)
     values = {}
     for spec in specs:
         value = node.declare_parameter(spec.name, spec.default, spec.descriptor()).value
         spec.check(value)
         values[spec.name] = value
+    names = [spec.name for spec in specs]
+    for name in unknown_overrides(specs, overrides):
+        close = difflib.get_close_matches(name, names, n=1)
+        hint = f'did you mean {close[0]!r}?' if close else f'known: {", ".join(names)}'
+        node.get_logger().warning(
+            f'parameter {name!r} is not a parameter of {node.get_name()} and is ignored '
+            f'({hint})')
     return values
+
+
+def _overrides(node) -> dict:
+    """The node's parameter overrides by name (command line, parameter files, constructor).
+    rclpy keeps them in ``_parameter_overrides`` and has no public accessor for them."""
+    return getattr(node, '_parameter_overrides', None) or {}
+
+
+def _integers_as_floats(specs: list[ParameterSpec], overrides: dict) -> None:
+    from rclpy.parameter import Parameter
+
+    for spec in specs:
+        given = overrides.get(spec.name)
+        if (isinstance(spec.default, float) and given is not None
+                and given.type_ == Parameter.Type.INTEGER):
+            overrides[spec.name] = Parameter(spec.name, Parameter.Type.DOUBLE,
+                                             float(given.value))
+
+
+def unknown_overrides(specs: list[ParameterSpec], overrides) -> list[str]:
+    """Names among ``overrides`` that are neither in ``specs`` nor rclpy's own, sorted."""
+    known = {spec.name for spec in specs}
+    return sorted(name for name in overrides
+                  if name not in known and name not in ROS_OWN_PARAMETERS
+                  and not name.startswith(ROS_OWN_PREFIXES))
 
 
 def validate_change(specs: list[ParameterSpec], parameters) -> SetParametersResult:
