@@ -25,5 +25,6 @@ BENCHMARKS = {
     'frequency': 'bench.frequency',
     'evaluator': 'bench.evaluator',
     'bags': 'bench.bags',
+    'replay': 'bench.replay',
     'graph': 'bench.graph',
 }

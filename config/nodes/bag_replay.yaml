@@ -6,8 +6,8 @@ bag_replay:
     topic: /imu                 # the Imu topic in the bag
     pacing: realtime            # realtime | fastest | manual
     rate_factor: 1.0            # recorded seconds per wall second (realtime pacing)
-    burst_size: 200             # messages per burst (fastest pacing)
-    queue_depth: 1000
+    burst_size: 200             # messages per burst (fastest pacing; also its history depth)
+    queue_depth: 1000           # history depth (realtime, manual)
     shutdown_when_done: true
     wait_for_subscribers: 1     # wait for this many subscribers before the first message
     wait_timeout_s: 10.0        # then replay anyway, with a warning

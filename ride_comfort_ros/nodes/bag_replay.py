@@ -7,7 +7,11 @@ comfort_evaluator sees exactly what it would have seen live. Pacing:
 - ``realtime``: the recorded timing, scaled by ``rate_factor`` (2.0 = twice as fast);
 - ``fastest``: bursts of ``burst_size`` messages, the next only when every reliable subscriber
   has acknowledged the last (a best-effort subscriber acknowledges nothing, so for it this is
-  a flood: make the evaluator ``reliable`` for a fast replay);
+  a flood: make the evaluator ``reliable`` for a fast replay). The publisher then keeps exactly
+  one burst of history: Fast DDS asks its readers for an acknowledgement at once only when the
+  history is full, and otherwise on its periodic heartbeat (every 3 s), which made each burst
+  of 200 in a history of 1000 wait about 3 s (57-99 s for a 20 s bag; 0.3 s now). A history of
+  one burst also means that nothing unacknowledged is ever overwritten;
 - ``manual``: no timer; the owner calls :meth:`BagReplay.publish_burst` (tests do).
 
 The timed pacings first wait (up to ``wait_timeout_s``) for ``wait_for_subscribers``
@@ -42,8 +46,9 @@ PARAMETERS = [
                   0.01, 10000.0, read_only=True),
     ParameterSpec('burst_size', 200, 'Messages per burst (fastest pacing)', 'messages',
                   1, 100000, read_only=True),
-    ParameterSpec('queue_depth', 1000, 'History depth of the publisher', 'messages',
-                  1, 100000, read_only=True),
+    ParameterSpec('queue_depth', 1000,
+                  'History depth of the publisher (realtime and manual pacing; fastest keeps '
+                  'one burst)', 'messages', 1, 100000, read_only=True),
     ParameterSpec('shutdown_when_done', True, 'Stop the process when the bag is exhausted',
                   read_only=True),
     ParameterSpec('wait_for_subscribers', 1,
@@ -72,10 +77,10 @@ class BagReplay(Node):
         self._wall_start = None
         self._created = time.monotonic()
         self._waiting = self.values['wait_for_subscribers'] > 0
-        self.publisher = self.create_publisher(
-            Imu, 'imu', QoSProfile(depth=self.values['queue_depth'],
-                                   reliability=ReliabilityPolicy.RELIABLE))
         pacing = self.values['pacing']
+        depth = self.values['burst_size' if pacing == 'fastest' else 'queue_depth']
+        self.publisher = self.create_publisher(
+            Imu, 'imu', QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE))
         if pacing == 'realtime':
             self.timer = self.create_timer(0.005, self._publish_due)
         elif pacing == 'fastest':

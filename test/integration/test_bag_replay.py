@@ -99,3 +99,56 @@ def test_the_bag_replay_process_feeds_an_evaluator_with_every_recorded_sample(
     offline = evaluate_record(record.accel, record.sample_rate_hz,
                               options=EvaluationOptions(remove_gravity_tilt=True))
     assert live.iso2631.z.aw == pytest.approx(offline.iso2631.z.aw, rel=0.01)
+
+
+def _replay_process(ros_environment, *parameters):
+    import shutil
+    import subprocess
+    import sys
+
+    executable = shutil.which('bag_replay', path=str(Path(sys.executable).parent))
+    if executable is None:
+        pytest.skip('bag_replay is not installed (pip install -e .)')
+    arguments = [executable, '--ros-args', '-p', f'bag:={EXAMPLE_BAG}']
+    for parameter in parameters:
+        arguments += ['-p', parameter]
+    return subprocess.Popen(arguments, env=ros_environment, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def test_fastest_pacing_keeps_one_burst_of_history(ros_context):
+    # Fast DDS asks for an acknowledgement at once only when the writer's history is full:
+    # with 200 messages in a history of 1000, every burst waited for the 3 s heartbeat.
+    replay = BagReplay(context=ros_context, parameter_overrides=[
+        Parameter('bag', value=str(EXAMPLE_BAG)), Parameter('pacing', value='fastest'),
+        Parameter('burst_size', value=300)])
+    try:
+        assert replay.publisher.qos_profile.depth == 300
+    finally:
+        replay.destroy_node()
+
+
+def test_a_fastest_replay_across_processes_is_not_held_by_acknowledgements(
+        ros_context, spin_until, ros_environment):
+    """20 bursts of 200: before the fix each waited ~3 s for an acknowledgement (57-99 s in
+    all); the bound of 40 s is ten times what a loaded machine needs now, not a timing.
+
+    An acknowledgement says a message is in the subscriber's queue, not that it was taken:
+    this test's evaluator spins a SingleThreadedExecutor on a loaded machine, slower than the
+    replay, so its queue holds the whole bag (the limit is in the README's Bags section)."""
+    evaluator = ComfortEvaluator(context=ros_context, parameter_overrides=[
+        Parameter('reliable', value=True), Parameter('window_s', value=10.0),
+        Parameter('queue_depth', value=5000)])
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(evaluator)
+    replay = _replay_process(ros_environment, 'pacing:=fastest')
+    try:
+        arrived = spin_until(executor, lambda: evaluator.received_messages >= 4000, 40.0)
+        output, _ = replay.communicate(timeout=15)
+    finally:
+        replay.kill()
+        executor.shutdown()
+        evaluator.destroy_node()
+    assert arrived, f'{evaluator.received_messages} of 4000 messages arrived\n{output}'
+    assert evaluator.received_messages == 4000
+    assert replay.returncode == 0, output
