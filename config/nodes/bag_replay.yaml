@@ -10,4 +10,7 @@ bag_replay:
     queue_depth: 1000           # history depth (realtime, manual)
     shutdown_when_done: true
     wait_for_subscribers: 1     # wait for this many subscribers before the first message
-    wait_timeout_s: 10.0        # then replay anyway, with a warning
+    wait_for_node: ""           # and for this node's subscription (e.g. comfort_evaluator)
+    wait_timeout_s: 10.0        # then replay anyway, with a warning; a lost subscriber or a
+                                # missing acknowledgement: error and exit status 1 after it
+    allow_incomplete_bag: false # replay the readable part of a damaged bag (else refused)

@@ -14,8 +14,23 @@ comfort_evaluator sees exactly what it would have seen live. Pacing:
   one burst also means that nothing unacknowledged is ever overwritten;
 - ``manual``: no timer; the owner calls :meth:`BagReplay.publish_burst` (tests do).
 
-The timed pacings first wait (up to ``wait_timeout_s``) for ``wait_for_subscribers``
-subscribers, so that discovery does not cost the first seconds of the recording.
+The timed pacings first wait (up to ``wait_timeout_s``) for ``wait_for_subscribers`` matched
+subscribers and, when ``wait_for_node`` names one, for that node's subscription (any other
+subscriber, a monitor, does not count for it), so that discovery costs the evaluator nothing.
+
+What is not replayed is said, never hidden:
+
+- a damaged bag (messages listed in metadata.yaml that cannot be read, undecodable messages, a
+  damaged storage file) is refused at start-up with the counts, unless
+  ``allow_incomplete_bag`` (then a warning with the counts at the start and in the summary);
+  repeated stamps, which are left out, get a warning;
+- a lost subscriber (the wanted subscribers no longer matched, or every subscriber gone)
+  pauses the replay; if it is not back within ``wait_timeout_s`` the node logs an error with
+  the messages not replayed and stops with exit status 1. With ``fastest`` a burst not
+  acknowledged within ``wait_timeout_s`` is the same error: a SIGKILLed subscriber stays in
+  the graph for its lease (20 s with Fast DDS) and never acknowledges;
+- at the end the node waits (up to ``wait_timeout_s``) until every subscriber has
+  acknowledged the last messages; if they do not, an error and exit status 1.
 
 When the bag is exhausted the node logs a summary and, with ``shutdown_when_done``, stops.
 """
@@ -27,7 +42,8 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 
-from ride_comfort_ros.io.bags import iter_raw_messages
+from ride_comfort_ros.errors import RideComfortError
+from ride_comfort_ros.io.bags import iter_raw_messages, read_imu_bag
 from ride_comfort_ros.nodes.messages import NANOSECONDS_PER_SECOND
 from ride_comfort_ros.nodes.parameters import (
     ParameterSpec,
@@ -35,6 +51,8 @@ from ride_comfort_ros.nodes.parameters import (
     declare_parameters,
 )
 from ride_comfort_ros.nodes.runner import run_node
+
+EXIT_REPLAY_FAILED = 1  # a lost subscriber, or messages not acknowledged at the end
 
 PARAMETERS = [
     ParameterSpec('bag', '', 'rosbag2 directory (sqlite3 or MCAP) or its storage file',
@@ -49,15 +67,49 @@ PARAMETERS = [
     ParameterSpec('queue_depth', 1000,
                   'History depth of the publisher (realtime and manual pacing; fastest keeps '
                   'one burst)', 'messages', 1, 100000, read_only=True),
-    ParameterSpec('shutdown_when_done', True, 'Stop the process when the bag is exhausted',
+    ParameterSpec('shutdown_when_done', True,
+                  'Stop the process when the bag is exhausted or the replay fails',
                   read_only=True),
     ParameterSpec('wait_for_subscribers', 1,
                   'Subscribers to wait for before the first message (0: start at once)',
                   'subscribers', 0, 1000, read_only=True),
+    ParameterSpec('wait_for_node', '',
+                  'Node (name or /namespace/name) whose subscription to wait for before the '
+                  'first message (empty: any subscriber counts)', read_only=True),
     ParameterSpec('wait_timeout_s', 10.0,
-                  'Longest wait for them; then the replay starts anyway, with a warning', 's',
-                  0.0, 3600.0, read_only=True),
+                  'Longest wait for the subscribers at the start (then the replay starts '
+                  'anyway, with a warning), for a lost one to come back and for an '
+                  'acknowledgement (then an error, exit status 1)', 's', 0.0, 3600.0,
+                  read_only=True),
+    ParameterSpec('allow_incomplete_bag', False,
+                  'Replay the readable part of a damaged bag (with a warning) instead of '
+                  'refusing it', read_only=True),
 ]
+
+
+class IncompleteBagError(RideComfortError, ValueError):
+    """A damaged bag (messages missing or undecodable) given without allow_incomplete_bag."""
+
+
+def _damage(problems) -> list[str]:
+    """What of a topic cannot be replayed because the bag is damaged (empty when intact)."""
+    lines = []
+    if problems.missing_count:
+        lines.append(f'{problems.missing_count} of {problems.expected_count} messages listed '
+                     'in metadata.yaml could not be read')
+    if problems.undecodable:
+        lines.append(f'{problems.undecodable} messages could not be decoded')
+    if problems.storage_error is not None and not lines:
+        lines.append(f'the storage is damaged ({problems.storage_error})')
+    return lines
+
+
+def _names_node(endpoint, wanted: str) -> bool:
+    """True when a graph endpoint belongs to ``wanted`` ('name' or '/namespace/name')."""
+    if '/' not in wanted:
+        return endpoint.node_name == wanted
+    namespace = endpoint.node_namespace.rstrip('/')
+    return f'{namespace}/{endpoint.node_name}' == '/' + wanted.lstrip('/')
 
 
 class BagReplay(Node):
@@ -70,13 +122,19 @@ class BagReplay(Node):
             raise ParameterValueError("parameter 'bag' is required: -p bag:=/path/to/bag_dir",
                                       'bag')
         self.messages = iter_raw_messages(self.values['bag'], self.values['topic'])
+        self.readable_messages, self.damage = self._check_bag()
         self.published = 0
         self.done = False
+        self.exit_status = 0
+        self.lost_subscribers = 0  # times the replay paused for a lost subscriber
+        self.state = 'waiting' if self._wants_subscribers() else 'running'
         self._pending = None  # the next (stamp_ns, raw) when it is not yet due
         self._first_stamp_ns = None
         self._wall_start = None
         self._created = time.monotonic()
-        self._waiting = self.values['wait_for_subscribers'] > 0
+        self._paused_at = None
+        self._burst_sent_at = None
+        self._subscribers_held = False  # the wanted subscribers have been there at some time
         pacing = self.values['pacing']
         depth = self.values['burst_size' if pacing == 'fastest' else 'queue_depth']
         self.publisher = self.create_publisher(
@@ -87,7 +145,27 @@ class BagReplay(Node):
             self.timer = self.create_timer(0.001, self._publish_when_acknowledged)
         self.get_logger().info(
             f"replaying {self.values['topic']} of {self.values['bag']} on "
-            f'{self.publisher.topic_name}, pacing {pacing}')
+            f'{self.publisher.topic_name}, pacing {pacing}, {self.readable_messages} messages')
+
+    def _check_bag(self) -> tuple[int, list[str]]:
+        """(messages to replay, damage lines); refuses a damaged bag unless allowed."""
+        record = read_imu_bag(self.values['bag'], topic=self.values['topic'])
+        problems = record.problems
+        damage = _damage(problems)
+        where = f"{self.values['bag']}:{self.values['topic']}"
+        if damage and not self.values['allow_incomplete_bag']:
+            raise IncompleteBagError(
+                f"{where} is damaged: {'; '.join(damage)}; -p allow_incomplete_bag:=true "
+                f'replays the {record.n_samples} readable messages')
+        if damage:
+            self.get_logger().warning(
+                f"{where} is damaged: {'; '.join(damage)}; replaying the {record.n_samples} "
+                'readable messages only')
+        if problems.duplicate_stamps:
+            self.get_logger().warning(
+                f'{where}: {problems.duplicate_stamps} messages repeat an earlier stamp and are '
+                'left out (the first of each stamp is replayed)')
+        return record.n_samples, damage
 
     def _next(self):
         if self._pending is not None:
@@ -109,30 +187,106 @@ class BagReplay(Node):
             if item is None:
                 break
             self.publisher.publish(item[1])
+            self.published += 1  # counted at once: the summary may be logged within the loop
             sent += 1
-        self.published += sent
         return sent
 
-    def _subscribers_ready(self) -> bool:
-        """False while waiting for ``wait_for_subscribers`` (discovery takes up to seconds,
-        and what is published before a subscriber matches is lost to it)."""
-        if not self._waiting:
-            return True
-        if self.publisher.get_subscription_count() >= self.values['wait_for_subscribers']:
-            self._waiting = False
-        elif time.monotonic() - self._created > self.values['wait_timeout_s']:
-            self._waiting = False
+    # -- subscribers: waiting for them at the start, noticing when they are lost --------------
+
+    def _wants_subscribers(self) -> bool:
+        return self.values['wait_for_subscribers'] > 0 or bool(self.values['wait_for_node'])
+
+    def _missing_subscribers(self) -> str:
+        """What of the wanted subscribers is not matched ('' when all are)."""
+        missing = []
+        matched = self.publisher.get_subscription_count()
+        wanted = self.values['wait_for_subscribers']
+        if matched < wanted:
+            missing.append(f'{wanted} subscriber(s) ({matched} matched)')
+        node = self.values['wait_for_node']
+        if node:
+            endpoints = self.get_subscriptions_info_by_topic(self.publisher.topic_name)
+            # The graph knows a subscription before (or after) its reader is matched: only
+            # when every subscription in the graph is matched is the named one matched too.
+            if not any(_names_node(e, node) for e in endpoints) or matched < len(endpoints):
+                missing.append(f'node {node!r} subscribed to {self.publisher.topic_name}')
+        if (not missing and matched == 0 and self._subscribers_held
+                and not self._wants_subscribers()):
+            missing.append('every subscriber')
+        return '; '.join(missing)
+
+    def _may_publish(self) -> bool:
+        """Whether the timed pacings may publish now: not while waiting for the subscribers
+        at the start, nor while a lost one is awaited; gives up after ``wait_timeout_s``."""
+        if self.state in ('done', 'failed'):
+            return False
+        now = time.monotonic()
+        timeout_s = self.values['wait_timeout_s']
+        missing = self._missing_subscribers()
+        if not missing and self.publisher.get_subscription_count() > 0:
+            self._subscribers_held = True
+        if self.state == 'waiting':
+            if not missing:
+                self.state = 'running'
+            elif now - self._created > timeout_s:
+                self.state = 'running'
+                self.get_logger().warning(
+                    f'still missing after {timeout_s:g} s: {missing}; replaying anyway')
+            return self.state == 'running'
+        if self.state == 'running' and missing and self._subscribers_held:
+            self.state, self._paused_at = 'paused', now
+            self.lost_subscribers += 1
             self.get_logger().warning(
-                f"no {self.values['wait_for_subscribers']} subscriber(s) after "
-                f"{self.values['wait_timeout_s']:g} s: replaying anyway")
-        return not self._waiting
+                f'lost {missing} after {self.published} of {self.readable_messages} messages: '
+                f'paused, waiting up to {timeout_s:g} s for it to come back')
+        if self.state == 'paused':
+            if not missing:
+                self._resume(now)
+            elif now - self._paused_at > timeout_s:
+                self._fail(f'{missing} lost and not back within {timeout_s:g} s')
+        return self.state == 'running'
+
+    def _resume(self, now: float) -> None:
+        self.state = 'running'
+        if self._wall_start is not None:
+            self._wall_start += now - self._paused_at  # realtime: the recording goes on
+        self.get_logger().warning(
+            f'subscribers back: resuming at message {self.published}; a subscriber that '
+            'joined meanwhile has missed the messages before it')
+
+    def _not_replayed(self) -> str:
+        left = self.readable_messages - self.published
+        damaged = f"; the bag's damage: {'; '.join(self.damage)}" if self.damage else ''
+        return (f'{self.published} of {self.readable_messages} messages published, {left} not '
+                f'replayed{damaged}')
+
+    def _fail(self, reason: str) -> None:
+        self.state = 'failed'
+        self.exit_status = EXIT_REPLAY_FAILED
+        self.get_logger().error(f'replay stopped: {reason}; {self._not_replayed()}')
+        if getattr(self, 'timer', None) is not None:
+            self.destroy_timer(self.timer)
+            self.timer = None
+        if self.values['shutdown_when_done']:
+            self.context.try_shutdown()
+
+    # -- pacing ------------------------------------------------------------------------------
 
     def _publish_when_acknowledged(self) -> None:
-        if self._subscribers_ready() and self.publisher.wait_for_all_acked(Duration(seconds=0)):
-            self.publish_burst()
+        if not self._may_publish():
+            return
+        if not self.publisher.wait_for_all_acked(Duration(seconds=0)):
+            waited_s = time.monotonic() - (self._burst_sent_at or time.monotonic())
+            if waited_s > self.values['wait_timeout_s']:
+                self._fail(f'the last burst was not acknowledged within {waited_s:.1f} s by '
+                           f'the {self.publisher.get_subscription_count()} matched '
+                           'subscriber(s) (one killed, or stalled)')
+            return
+        self._burst_sent_at = time.monotonic()
+        self.publish_burst()
 
     def _publish_due(self) -> None:
-        if not self._subscribers_ready():
+        if not self._may_publish():
             return
         now = time.monotonic()
         while not self.done:
@@ -151,8 +305,21 @@ class BagReplay(Node):
 
     def _finish(self) -> None:
         self.done = True
-        self.get_logger().info(f'bag exhausted: {self.published} messages published')
-        if self.values['shutdown_when_done'] and self.values['pacing'] != 'manual':
+        if self.values['pacing'] == 'manual':
+            self.state = 'done'
+            self.get_logger().info(f'bag exhausted: {self.published} messages published')
+            return
+        timeout_s = self.values['wait_timeout_s']
+        if not self.publisher.wait_for_all_acked(Duration(seconds=timeout_s)):
+            self._fail(f'the last messages were not acknowledged within {timeout_s:g} s by '
+                       f'the {self.publisher.get_subscription_count()} matched subscriber(s)')
+            return
+        self.state = 'done'
+        if self.damage:
+            self.get_logger().warning(f'bag exhausted: {self._not_replayed()}')
+        else:
+            self.get_logger().info(f'bag exhausted: {self.published} messages published')
+        if self.values['shutdown_when_done']:
             self.context.try_shutdown()
 
 

@@ -76,9 +76,11 @@ def test_the_bag_replay_process_feeds_an_evaluator_with_every_recorded_sample(
     executable = shutil.which('bag_replay', path=str(Path(sys.executable).parent))
     if executable is None:
         pytest.skip('bag_replay is not installed (pip install -e .)')
+    # A queue for the whole bag: this SingleThreadedExecutor on a loaded machine can take
+    # fewer than the 2000 messages/s of a 10x replay, and an overflowing queue loses them.
     evaluator = ComfortEvaluator(context=ros_context, parameter_overrides=[
         Parameter('reliable', value=True), Parameter('keep_record', value=True),
-        Parameter('window_s', value=10.0)])
+        Parameter('window_s', value=10.0), Parameter('queue_depth', value=5000)])
     executor = SingleThreadedExecutor(context=ros_context)
     executor.add_node(evaluator)
     # 20 s of recording at 10x: 2 s, after the replay has waited for its subscriber.
@@ -152,3 +154,152 @@ def test_a_fastest_replay_across_processes_is_not_held_by_acknowledgements(
     assert arrived, f'{evaluator.received_messages} of 4000 messages arrived\n{output}'
     assert evaluator.received_messages == 4000
     assert replay.returncode == 0, output
+
+
+def _truncated_copy(tmp_path) -> Path:
+    import shutil
+
+    bag = tmp_path / 'cut'
+    shutil.copytree(EXAMPLE_BAG, bag)
+    storage = next(bag.glob('*.mcap'))
+    data = storage.read_bytes()
+    storage.write_bytes(data[:int(len(data) * 0.6)])
+    return bag
+
+
+def test_a_truncated_bag_is_refused_with_the_counts_unless_allowed(ros_context, tmp_path):
+    from ride_comfort_ros.nodes.bag_replay import IncompleteBagError
+
+    bag = _truncated_copy(tmp_path)
+    readable = read_imu_bag(bag, topic='/imu').n_samples
+    assert 0 < readable < 4000
+    with pytest.raises(IncompleteBagError, match=f'of 4000 messages.*the {readable} readable'):
+        BagReplay(context=ros_context, parameter_overrides=[
+            Parameter('bag', value=str(bag)), Parameter('pacing', value='manual')])
+    replay = BagReplay(context=ros_context, parameter_overrides=[
+        Parameter('bag', value=str(bag)), Parameter('pacing', value='manual'),
+        Parameter('allow_incomplete_bag', value=True)])
+    try:
+        assert replay.readable_messages == readable
+        assert replay.damage and 'could not be read' in replay.damage[0]
+        while replay.publish_burst(1000):
+            pass
+        assert replay.published == readable
+    finally:
+        replay.destroy_node()
+
+
+def test_the_replay_process_refuses_a_truncated_bag_in_one_line(ros_environment, tmp_path):
+    import subprocess
+
+    bag = _truncated_copy(tmp_path)
+    process = subprocess.Popen(
+        _replay_process_arguments(bag, 'pacing:=fastest'), env=ros_environment,
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        output, _ = process.communicate(timeout=30)
+    finally:
+        process.kill()
+    assert process.returncode == 2, output
+    assert 'allow_incomplete_bag' in output and 'Traceback' not in output
+
+
+def _replay_process_arguments(bag, *parameters) -> list[str]:
+    import shutil
+    import sys
+
+    executable = shutil.which('bag_replay', path=str(Path(sys.executable).parent))
+    if executable is None:
+        pytest.skip('bag_replay is not installed (pip install -e .)')
+    arguments = [executable, '--ros-args', '-p', f'bag:={bag}']
+    for parameter in parameters:
+        arguments += ['-p', parameter]
+    return arguments
+
+
+def _sink(node, on_message=None):
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import Imu
+
+    return node.create_subscription(
+        Imu, 'imu', on_message or (lambda _raw: None),
+        QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE), raw=True)
+
+
+def test_a_subscriber_that_leaves_pauses_the_replay_and_then_stops_it_with_an_error(
+        ros_context, spin_until):
+    from rclpy.node import Node
+
+    replay = BagReplay(context=ros_context, parameter_overrides=[
+        Parameter('bag', value=str(EXAMPLE_BAG)), Parameter('pacing', value='realtime'),
+        Parameter('wait_timeout_s', value=1.0), Parameter('shutdown_when_done', value=False)])
+    listener = Node('listener', context=ros_context)
+    received = [0]
+    subscription = _sink(listener, lambda _raw: received.__setitem__(0, received[0] + 1))
+    executor = SingleThreadedExecutor(context=ros_context)
+    for node in (replay, listener):
+        executor.add_node(node)
+    try:
+        assert spin_until(executor, lambda: received[0] >= 100, 20.0)
+        listener.destroy_subscription(subscription)
+        assert spin_until(executor, lambda: replay.state == 'paused', 10.0), replay.state
+        published_when_lost = replay.published
+        assert spin_until(executor, lambda: replay.state == 'failed', 10.0), replay.state
+        # Nothing more went out to nobody, and the process would exit with status 1.
+        assert replay.published == published_when_lost < 4000
+        assert replay.exit_status == 1 and replay.lost_subscribers == 1
+    finally:
+        executor.shutdown()
+        replay.destroy_node()
+        listener.destroy_node()
+
+
+_KILLABLE_SUBSCRIBER = """
+import rclpy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Imu
+rclpy.init()
+node = rclpy.create_node('killable_subscriber')
+node.create_subscription(Imu, 'imu', lambda raw: None,
+                         QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE), raw=True)
+while True:
+    rclpy.spin_once(node, timeout_sec=0.1)
+"""
+
+
+def test_a_killed_subscriber_stops_a_fastest_replay_with_an_error(private_ros_domain, spin_until):
+    """SIGKILL: the subscriber stays in the graph for its lease (20 s) and acknowledges nothing;
+    the replay used to stall for the lease, then publish the rest to nobody and report success.
+    """
+    import subprocess
+    import sys
+
+    from rclpy.node import Node
+    from sensor_msgs.msg import Imu
+
+    context, environment = private_ros_domain
+    child = subprocess.Popen([sys.executable, '-c', _KILLABLE_SUBSCRIBER], env=environment)
+    probe = Node('probe', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(probe)
+    # The child's start-up (imports, discovery) must not count against the replay's wait.
+    probe_publisher = probe.create_publisher(Imu, 'imu', 10)
+    assert spin_until(executor, lambda: probe_publisher.get_subscription_count() > 0, 30.0)
+    replay = BagReplay(context=context, parameter_overrides=[
+        Parameter('bag', value=str(EXAMPLE_BAG)), Parameter('pacing', value='fastest'),
+        Parameter('burst_size', value=50), Parameter('wait_timeout_s', value=5.0),
+        Parameter('shutdown_when_done', value=False)])
+    executor.add_node(replay)
+    try:
+        assert spin_until(executor, lambda: replay.published >= 100, 30.0)
+        assert replay.state == 'running', replay.state
+        child.kill()
+        child.wait(timeout=10)
+        assert spin_until(executor, lambda: replay.state == 'failed', 15.0), replay.state
+        assert replay.exit_status == 1
+        assert replay.published < 4000
+    finally:
+        child.kill()
+        executor.shutdown()
+        replay.destroy_node()
+        probe.destroy_node()
