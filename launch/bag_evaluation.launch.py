@@ -3,8 +3,9 @@
     ros2 launch ride_comfort_ros bag_evaluation.launch.py bag:=/data/ride_2026_03_01 topic:=/imu
 
 bag_replay publishes the bag's Imu topic on `imu`, where the evaluator listens; the replay
-waits for the evaluator to subscribe before its first message and the evaluator subscribes
-reliably, so a replay loses nothing. The same numbers without ROS: `ride-comfort evaluate BAG`.
+waits for the evaluator itself (not any subscriber: `wait_for_node`) to subscribe before its
+first message and the evaluator subscribes reliably, so a replay loses nothing. The same
+numbers without ROS: `ride-comfort evaluate BAG`.
 """
 
 from launch import LaunchDescription
@@ -24,6 +25,6 @@ ARGUMENTS = {
 def generate_launch_description() -> LaunchDescription:
     return LaunchDescription([
         *declarations(ARGUMENTS),
-        package_node('bag_replay', ARGUMENTS),
+        package_node('bag_replay', ARGUMENTS, fixed={'wait_for_node': 'comfort_evaluator'}),
         package_node('comfort_evaluator', ARGUMENTS, fixed={'reliable': True}),
     ])

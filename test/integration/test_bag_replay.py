@@ -303,3 +303,54 @@ def test_a_killed_subscriber_stops_a_fastest_replay_with_an_error(private_ros_do
         executor.shutdown()
         replay.destroy_node()
         probe.destroy_node()
+
+
+def test_the_replay_waits_for_the_named_node_not_for_any_subscriber(ros_context, spin_until):
+    """A monitor subscribed first used to start the replay: the evaluator, started later, got
+    2049 of 4000 messages."""
+    from rclpy.node import Node
+
+    monitor = Node('monitor', context=ros_context)
+    _sink(monitor)
+    replay = BagReplay(context=ros_context, parameter_overrides=[
+        Parameter('bag', value=str(EXAMPLE_BAG)), Parameter('pacing', value='fastest'),
+        Parameter('wait_for_node', value='comfort_evaluator'),
+        Parameter('wait_timeout_s', value=60.0), Parameter('shutdown_when_done', value=False)])
+    executor = SingleThreadedExecutor(context=ros_context)
+    for node in (monitor, replay):
+        executor.add_node(node)
+    evaluator = None
+    try:
+        assert spin_until(executor, lambda: replay.publisher.get_subscription_count() > 0, 10.0)
+        spin_until(executor, lambda: replay.published > 0, 1.5)
+        assert replay.published == 0 and replay.state == 'waiting'
+        evaluator = ComfortEvaluator(context=ros_context, parameter_overrides=[
+            Parameter('reliable', value=True), Parameter('window_s', value=10.0),
+            Parameter('queue_depth', value=5000)])
+        executor.add_node(evaluator)
+        assert spin_until(executor, lambda: evaluator.received_messages >= 4000, 30.0), \
+            f'{evaluator.received_messages} of 4000'
+        assert evaluator.received_messages == 4000
+    finally:
+        executor.shutdown()
+        for node in (monitor, replay, evaluator):
+            if node is not None:
+                node.destroy_node()
+
+
+@pytest.mark.parametrize(('wanted', 'namespace', 'name', 'matches'), [
+    ('comfort_evaluator', '/', 'comfort_evaluator', True),
+    ('comfort_evaluator', '/car1', 'comfort_evaluator', True),
+    ('/car1/comfort_evaluator', '/car1', 'comfort_evaluator', True),
+    ('car1/comfort_evaluator', '/car1', 'comfort_evaluator', True),
+    ('/car2/comfort_evaluator', '/car1', 'comfort_evaluator', False),
+    ('/comfort_evaluator', '/car1', 'comfort_evaluator', False),
+    ('comfort_evaluator', '/', 'monitor', False),
+])
+def test_wait_for_node_takes_a_name_or_a_full_name(wanted, namespace, name, matches):
+    from types import SimpleNamespace
+
+    from ride_comfort_ros.nodes.bag_replay import _names_node
+
+    endpoint = SimpleNamespace(node_namespace=namespace, node_name=name)
+    assert _names_node(endpoint, wanted) is matches
