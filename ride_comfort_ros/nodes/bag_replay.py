@@ -248,6 +248,7 @@ class BagReplay(Node):
 
     def _resume(self, now: float) -> None:
         self.state = 'running'
+        self._burst_sent_at = now  # fastest: the wait for an acknowledgement starts again
         if self._wall_start is not None:
             self._wall_start += now - self._paused_at  # realtime: the recording goes on
         self.get_logger().warning(
@@ -315,7 +316,7 @@ class BagReplay(Node):
                        f'the {self.publisher.get_subscription_count()} matched subscriber(s)')
             return
         self.state = 'done'
-        if self.damage:
+        if self.damage or self.published < self.readable_messages:
             self.get_logger().warning(f'bag exhausted: {self._not_replayed()}')
         else:
             self.get_logger().info(f'bag exhausted: {self.published} messages published')

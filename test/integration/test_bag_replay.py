@@ -354,3 +354,32 @@ def test_wait_for_node_takes_a_name_or_a_full_name(wanted, namespace, name, matc
 
     endpoint = SimpleNamespace(node_namespace=namespace, node_name=name)
     assert _names_node(endpoint, wanted) is matches
+
+
+def test_a_subscriber_back_within_the_timeout_resumes_the_replay(ros_context, spin_until):
+    from rclpy.node import Node
+
+    replay = BagReplay(context=ros_context, parameter_overrides=[
+        Parameter('bag', value=str(EXAMPLE_BAG)), Parameter('pacing', value='fastest'),
+        Parameter('wait_timeout_s', value=30.0), Parameter('shutdown_when_done', value=False)])
+    listener = Node('listener', context=ros_context)
+    first = _sink(listener)
+    executor = SingleThreadedExecutor(context=ros_context)
+    for node in (replay, listener):
+        executor.add_node(node)
+    try:
+        assert spin_until(executor, lambda: replay.published > 0, 20.0)
+        listener.destroy_subscription(first)
+        assert spin_until(executor, lambda: replay.state == 'paused', 10.0), replay.state
+        paused_at = replay.published
+        received = [0]
+        _sink(listener, lambda _raw: received.__setitem__(0, received[0] + 1))
+        assert spin_until(executor, lambda: replay.state == 'done', 30.0), replay.state
+        assert replay.exit_status == 0 and replay.lost_subscribers == 1
+        # The newcomer gets every message from the pause on, nothing before it.
+        spin_until(executor, lambda: received[0] >= 4000 - paused_at, 20.0)
+        assert received[0] == 4000 - paused_at
+    finally:
+        executor.shutdown()
+        replay.destroy_node()
+        listener.destroy_node()
