@@ -26,6 +26,7 @@ BENCHMARKS = {
     'evaluator': 'bench.evaluator',
     'bags': 'bench.bags',
     'batch': 'bench.batch',
+    'replay': 'bench.replay',
     'graph': 'bench.graph',
     'csv': 'bench.csv_read',
 }
