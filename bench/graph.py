@@ -41,10 +41,12 @@ def run() -> list[Row]:
     with SimulatedRide(settings) as ride:
         result = ride.run()
     figure = result['realtime_factor']
+    points = len(result['points'])
     return [
         Row('graph 200 Hz baseline: simulate_outputs + evaluate_record', baseline,
-            'sim s / wall s', note='baseline; the same ride without ROS, 3 points'),
-        Row('graph in one process, 200 Hz Imu, 3 evaluators', figure, 'sim s / wall s', GOAL,
+            'sim s / wall s', note=f'baseline; the same ride without ROS, {points} points'),
+        Row(f'graph in one process, 200 Hz Imu, {points} evaluators', figure, 'sim s / wall s',
+            GOAL,
             baseline, speed_ratio(figure, baseline), 'of no-ROS',
             note=f'{DURATION_S:g} s of icf_coach at 100 km/h; wall {result["wall_s"]:.1f} s'),
     ]
