@@ -298,6 +298,9 @@ def run(args: argparse.Namespace) -> int:
     """Read, evaluate, print; user errors become :class:`UsageError`."""
     try:
         if is_bag(args.file):
+            if args.rate is not None:   # a bag's stamps give its rate: say so, never ignore it
+                raise UsageError(f'--rate {args.rate:g}: a bag is timed by its stamps; --rate '
+                                 'is for a CSV record without a t column')
             interactive = sys.stderr.isatty() and not args.json
             accel, rate, information = read_bag_samples(
                 args.file, args.topic, progress=_progress_printer(interactive),

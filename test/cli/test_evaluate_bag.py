@@ -84,3 +84,9 @@ def test_a_bag_whose_rate_changes_evaluates_its_longest_segment_at_that_segments
     # The change is seen after 16 samples of the new rate (median of 32 spacings).
     assert 59.8 <= result['duration_s'] <= 60.0
     assert any('longest' in note for note in result['input']['problems'])
+
+
+def test_rate_given_for_a_bag_is_refused_not_ignored(capsys):
+    code = main(['evaluate', str(EXAMPLE_BAG), '--rate', '500'])
+    err = capsys.readouterr().err
+    assert code == 2 and '--rate 500' in err and len(err.strip().splitlines()) == 1
