@@ -52,6 +52,9 @@ def register(subparsers) -> argparse.ArgumentParser:
                         help='Imu topic when FILE is a bag (default: its only Imu topic, '
                              'or /imu among several)')
     parser.add_argument('--json', action='store_true', help='print one JSON object')
+    parser.add_argument('--frame', metavar='FRAME_ID',
+                        help="bags: the header.frame_id to evaluate (default: the first "
+                             "message's, as the evaluator node; other frames are named)")
     parser.add_argument('--rate', type=float, metavar='HZ',
                         help='sample rate when the file has no t column')
     parser.add_argument('--units', choices=ACCEL_UNITS,
@@ -187,7 +190,7 @@ def accel_in_mps2(accel, units: str | None) -> np.ndarray:
 
 
 def condition_bag(path: str, topic: str | None, *, progress=None,
-                  units: str | None = 'm/s2') -> BagSegments:
+                  units: str | None = 'm/s2', frame: str | None = None) -> BagSegments:
     """Read an Imu topic and put it through the stream conditioner the evaluator node uses:
     gaps up to 0.25 s filled, implausible values dropped, a long gap or a change of rate
     starting a new segment with its own rate. ``units``: of the bag's linear_acceleration,
@@ -196,7 +199,7 @@ def condition_bag(path: str, topic: str | None, *, progress=None,
 
     if topic is None:
         topic = only_imu_topic(path)
-    record = read_imu_bag(path, topic=topic, progress=progress)
+    record = read_imu_bag(path, topic=topic, progress=progress, frame=frame)
     accel = accel_in_mps2(record.accel, units)
 
     def conditioned(nominal_rate_hz):
@@ -251,7 +254,7 @@ def bag_input_account(bag: BagSegments):
 
 
 def read_bag_samples(path: str, topic: str | None, *, progress=None,
-                     units: str | None = 'm/s2'):
+                     units: str | None = 'm/s2', frame: str | None = None):
     """The bag's Imu samples on one uniform grid, and what had to be done to get them.
 
     ``units``: of the bag's linear_acceleration, converted before anything else (None: m/s²,
@@ -262,7 +265,8 @@ def read_bag_samples(path: str, topic: str | None, *, progress=None,
     and if the stream breaks (a long gap, a change of rate), the longest segment in time is
     evaluated, at its own rate, and the rest reported.
     """
-    return bag_input_account(condition_bag(path, topic, progress=progress, units=units))
+    return bag_input_account(condition_bag(path, topic, progress=progress, units=units,
+                                           frame=frame))
 
 
 def refuse_implausible(path: str, accel: np.ndarray) -> None:
@@ -304,10 +308,12 @@ def run(args: argparse.Namespace) -> int:
             interactive = sys.stderr.isatty() and not args.json
             accel, rate, information = read_bag_samples(
                 args.file, args.topic, progress=_progress_printer(interactive),
-                units=args.units)
+                units=args.units, frame=args.frame)
             if interactive:
                 print(file=sys.stderr)
         else:
+            if args.frame is not None:
+                raise UsageError(f'--frame {args.frame}: a CSV record has no frames')
             record = read_acceleration_csv(args.file, rate_hz=args.rate)
             accel, rate = accel_in_mps2(record.accel, args.units), record.sample_rate_hz
             refuse_implausible(args.file, accel)

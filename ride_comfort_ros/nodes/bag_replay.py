@@ -165,7 +165,11 @@ class BagReplay(Node):
             self.get_logger().warning(
                 f'{where}: {problems.duplicate_stamps} messages repeat an earlier stamp and are '
                 'left out (the first of each stamp is replayed)')
-        return record.n_samples, damage
+        # A topic of several frames is replayed whole (the evaluator picks its frame); the
+        # record holds the samples of one frame, the others are counted in frame_ids.
+        other_frames = sum(count for name, count in record.frame_ids.items()
+                           if name != record.frame_id)
+        return record.n_samples + other_frames, damage
 
     def _next(self):
         if self._pending is not None:

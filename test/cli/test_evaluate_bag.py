@@ -90,3 +90,39 @@ def test_rate_given_for_a_bag_is_refused_not_ignored(capsys):
     code = main(['evaluate', str(EXAMPLE_BAG), '--rate', '500'])
     err = capsys.readouterr().err
     assert code == 2 and '--rate 500' in err and len(err.strip().splitlines()) == 1
+
+
+def _two_sensor_bag(tmp_path):
+    """/imu alternating two frames: imu_a a 2 Hz sine of 0.3 m/s², imu_b 0.6 m/s² (z)."""
+    from ride_comfort_ros.io.bags.writing import ImuBagWriter
+
+    path = tmp_path / 'two_frames'
+    t = np.arange(0, 20.0, 1 / 200.0)
+    with ImuBagWriter(path, topics={'/imu': 'sensor_msgs/msg/Imu'}) as writer:
+        for time_s in t:
+            for frame, amplitude, offset_ns in (('imu_a', 0.3, 0), ('imu_b', 0.6, 1000)):
+                accel = [0.0, 0.0, 9.81 + amplitude * np.sin(2 * np.pi * 2.0 * time_s)]
+                writer.write_imu('/imu', round(time_s * 1e9) + offset_ns, accel,
+                                 frame_id=frame)
+    return path
+
+
+@pytest.mark.parametrize(('frame', 'amplitude'), [(None, 0.3), ('imu_b', 0.6)])
+def test_a_topic_of_two_frames_is_evaluated_one_frame_at_a_time(tmp_path, capsys, frame,
+                                                                 amplitude):
+    path = _two_sensor_bag(tmp_path)
+    argv = ['evaluate', str(path), '--json'] + ([] if frame is None else ['--frame', frame])
+    assert main(argv) == 0
+    result = json.loads(capsys.readouterr().out)
+    expected = amplitude / np.sqrt(2) * abs(analog_response('Wk', 2.0))
+    assert result['iso2631']['z']['aw'] == pytest.approx(expected, rel=0.02)
+    other = 'imu_b' if frame is None else 'imu_a'
+    assert any(other in note and 'only' in note for note in result['input']['problems'])
+    assert result['input']['frame_id'] == (frame or 'imu_a')
+
+
+def test_an_unknown_frame_is_one_line_naming_the_frames(tmp_path, capsys):
+    path = _two_sensor_bag(tmp_path)
+    assert main(['evaluate', str(path), '--frame', 'imu_c']) == 2
+    err = capsys.readouterr().err
+    assert 'imu_a' in err and 'imu_b' in err and len(err.strip().splitlines()) == 1

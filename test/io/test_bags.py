@@ -192,14 +192,19 @@ def test_a_bag_written_directly_with_rosbags_reads_the_same(tmp_path, storage):
             writer.write(imu, stamp + 1_000_000, TYPESTORE.serialize_cdr(message, bags.IMU_TYPE))
             writer.write(speed, stamp, TYPESTORE.serialize_cdr(FLOAT64(data=0.5 * k),
                                                                bags.FLOAT64_TYPE))
-    record = bags.read_imu_bag(tmp_path / 'bag', topic='/vehicle/imu')
-    assert np.array_equal(bits(record.accel), bits(accel))
-    assert np.array_equal(bits(record.gyro), bits(gyro))
-    assert np.array_equal(record.stamp_ns, np.arange(500) * PERIOD_NS)
+    # two sensors on one topic are never mixed: one frame is read, the other named
+    front = np.array([f == 'imu_front' for f in frames])
+    record = bags.read_imu_bag(tmp_path / 'bag', topic='/vehicle/imu', frame='imu_front')
+    assert np.array_equal(bits(record.accel), bits(accel[front]))
+    assert np.array_equal(bits(record.gyro), bits(gyro[front]))
+    assert np.array_equal(record.stamp_ns, np.flatnonzero(front) * PERIOD_NS)
     assert np.array_equal(record.receive_ns, record.stamp_ns + 1_000_000)
     assert record.frame_ids == {'imu_front': 400, 'imu_rear': 100}
     assert record.frame_id == 'imu_front'
     assert record.problems.expected_count == 500
+    assert any('imu_rear (100 samples)' in note for note in record.problems.notes)
+    first = bags.read_imu_bag(tmp_path / 'bag', topic='/vehicle/imu')  # the first message's
+    assert first.frame_id == 'imu_rear' and first.n_samples == 100
     speed_series = bags.read_float64_topic(tmp_path / 'bag', topic='/speed')
     assert np.array_equal(speed_series.values, 0.5 * np.arange(500))
 

@@ -168,8 +168,30 @@ def _sort_by_time(times: np.ndarray) -> tuple[np.ndarray, int, int]:
     return order[~repeated], backward, int(np.count_nonzero(repeated))
 
 
+def _chosen_frame(decoded: DecodedImu, usable: np.ndarray, counts: np.ndarray,
+                  frame: str | None, path, topic: str) -> tuple[int, tuple[str, ...]]:
+    """Index of the frame to read (``frame``, or that of the first usable message) and the
+    notes naming the frames left out."""
+    if frame is None:
+        chosen = int(decoded.frame_index[np.flatnonzero(usable)[0]])
+    elif frame in decoded.frame_names:
+        chosen = decoded.frame_names.index(frame)
+    else:
+        present = ', '.join(n for n, c in zip(decoded.frame_names, counts, strict=True) if c)
+        raise BagContentError(f'{path}: topic {topic!r} has no frame {frame!r}; its frames: '
+                              f'{present}')
+    others = [f'{name} ({int(count)} samples)'
+              for index, (name, count) in enumerate(zip(decoded.frame_names, counts,
+                                                        strict=True))
+              if count and index != chosen]
+    notes = ((f'the topic also carries frame(s) {", ".join(others)}: only '
+              f'{decoded.frame_names[chosen]!r} is read (choose with --frame)'),) if others else ()
+    return chosen, notes
+
+
 def read_imu_bag(path, *, topic: str = '/imu', time_source: str = 'header',
-                 progress: ProgressCallback | None = None) -> ImuBagRecord:
+                 progress: ProgressCallback | None = None,
+                 frame: str | None = None) -> ImuBagRecord:
     """Read every ``sensor_msgs/msg/Imu`` message of one topic of a rosbag2 bag.
 
     Parameters
@@ -185,6 +207,10 @@ def read_imu_bag(path, *, topic: str = '/imu', time_source: str = 'header',
     progress : callable, optional
         ``progress(done, total)`` after every batch of messages; ``total`` is the count in
         metadata.yaml, or None when unknown.
+    frame : str, optional
+        The ``header.frame_id`` whose samples are read. Default: the frame of the first message,
+        as the evaluator node does; when the topic carries other frames (two sensors on one
+        topic), their samples are left out and named in ``problems``, never mixed in.
 
     Returns
     -------
@@ -211,8 +237,11 @@ def read_imu_bag(path, *, topic: str = '/imu', time_source: str = 'header',
     decoded = raw.decoded
     usable = decoded.decodable
     _check_readable(layout, topic, entry, raw.read_count, int(usable.sum()), status)
+    all_frames = np.bincount(decoded.frame_index[usable], minlength=len(decoded.frame_names))
+    chosen, frame_notes = _chosen_frame(decoded, usable, all_frames, frame, layout.path, topic)
+    usable = usable & (decoded.frame_index == chosen)
     stamps, receive = decoded.stamp_ns[usable], raw.receive_ns[usable]
-    notes = []
+    notes = list(frame_notes)
     if time_source == 'header' and np.all(stamps == stamps[0]):
         time_source = 'receive'
         notes.append(f'all header stamps are {stamps[0]} ns; the receive times were used')
@@ -223,10 +252,8 @@ def read_imu_bag(path, *, topic: str = '/imu', time_source: str = 'header',
     times = stamps if time_source == 'header' else receive
     spacing = np.diff(times)
     median_spacing = float(np.median(spacing))
-    frame_numbers = decoded.frame_index[usable][order]
-    counts = np.bincount(frame_numbers, minlength=len(decoded.frame_names))
-    frame_ids = {decoded.frame_names[i]: int(counts[i])
-                 for i in np.argsort(-counts, kind='stable') if counts[i]}
+    frame_ids = {decoded.frame_names[i]: int(all_frames[i])
+                 for i in np.argsort(-all_frames, kind='stable') if all_frames[i]}
     problems = ReadProblems(
         expected_count=entry.message_count, read_count=raw.read_count,
         undecodable=int(np.count_nonzero(~usable)),
@@ -238,7 +265,7 @@ def read_imu_bag(path, *, topic: str = '/imu', time_source: str = 'header',
     return ImuBagRecord(
         t=_frozen(_seconds(times)), accel=_frozen(accel), sample_rate_hz=NS_PER_S / median_spacing,
         source=f'{layout.path}:{topic}', gyro=_frozen(gyro), stamp_ns=_frozen(stamps),
-        receive_ns=_frozen(receive), frame_id=next(iter(frame_ids)), frame_ids=frame_ids,
+        receive_ns=_frozen(receive), frame_id=decoded.frame_names[chosen], frame_ids=frame_ids,
         topic=topic, path=str(layout.path), storage=layout.storage, time_source=time_source,
         problems=problems)
 
