@@ -122,16 +122,29 @@ def test_dynamics_publishes_one_imu_per_sample_at_every_point_in_simulation_time
     assert dynamics.lost_samples == 0
 
 
-def test_dynamics_counts_a_lost_chunk_from_the_stamps(ros_context, graph, spin_until):
-    executor, add = graph
+def _manual_publisher_and_car_model(ros_context, add, publisher_vehicle):
+    """A manually paced roughness publisher for ``publisher_vehicle`` (10 m/s, 100 Hz, 0.1-s
+    chunks) and the four-wheeler's vehicle model, both added to the test's executor."""
     publisher = add(RoughnessPublisher(context=ros_context, parameter_overrides=overrides(
-        vehicle='four_wheeler', pacing='manual', speed_mps=10.0, sample_rate_hz=100.0,
+        vehicle=publisher_vehicle, pacing='manual', speed_mps=10.0, sample_rate_hz=100.0,
         chunk_duration_s=0.1)))
     dynamics = add(VehicleDynamics(context=ros_context,
                                    parameter_overrides=overrides(vehicle='four_wheeler')))
+    return publisher, dynamics
+
+
+def _hand_sender(ros_context, executor, add, spin_until):
+    """A publisher on ``roughness`` for chunks made by hand, once the model has connected."""
     sender = add(rclpy.create_node('chunk_sender', context=ros_context))
     roughness = sender.create_publisher(JointTrajectory, 'roughness', RELIABLE)
     assert spin_until(executor, lambda: roughness.get_subscription_count() > 0, 5.0)
+    return roughness
+
+
+def test_dynamics_counts_a_lost_chunk_from_the_stamps(ros_context, graph, spin_until):
+    executor, add = graph
+    publisher, dynamics = _manual_publisher_and_car_model(ros_context, add, 'four_wheeler')
+    roughness = _hand_sender(ros_context, executor, add, spin_until)
     messages = []
     count = publisher.chunk_samples
     for index in range(3):  # three consecutive chunks; the second one gets lost
@@ -176,11 +189,7 @@ def test_consumer_pacing_stays_within_its_lead_of_the_vehicle_model(
 
 def test_a_chunk_received_again_is_dropped_not_integrated_twice(ros_context, graph, spin_until):
     executor, add = graph
-    publisher = add(RoughnessPublisher(context=ros_context, parameter_overrides=overrides(
-        vehicle='four_wheeler', pacing='manual', speed_mps=10.0, sample_rate_hz=100.0,
-        chunk_duration_s=0.1)))
-    dynamics = add(VehicleDynamics(context=ros_context,
-                                   parameter_overrides=overrides(vehicle='four_wheeler')))
+    publisher, dynamics = _manual_publisher_and_car_model(ros_context, add, 'four_wheeler')
     assert spin_until(executor, lambda: publisher.publisher.get_subscription_count() > 0, 5.0)
     resent = []
     publisher.publisher.publish = _recording(publisher.publisher.publish, resent)
@@ -227,14 +236,8 @@ def test_a_vehicle_mismatch_is_counted_per_chunk_but_logged_throttled(
     # The publisher's channels are the coach's, the model is the car's: every chunk is
     # rejected. It used to log one ERROR per chunk (211 lines in 11 s).
     executor, add = graph
-    publisher = add(RoughnessPublisher(context=ros_context, parameter_overrides=overrides(
-        vehicle='icf_coach', pacing='manual', speed_mps=10.0, sample_rate_hz=100.0,
-        chunk_duration_s=0.1)))
-    dynamics = add(VehicleDynamics(context=ros_context,
-                                   parameter_overrides=overrides(vehicle='four_wheeler')))
-    sender = add(rclpy.create_node('chunk_sender', context=ros_context))
-    roughness = sender.create_publisher(JointTrajectory, 'roughness', RELIABLE)
-    assert spin_until(executor, lambda: roughness.get_subscription_count() > 0, 5.0)
+    publisher, dynamics = _manual_publisher_and_car_model(ros_context, add, 'icf_coach')
+    roughness = _hand_sender(ros_context, executor, add, spin_until)
     count = publisher.chunk_samples
     for index in range(20):
         u, u_dot = publisher.generator.generate(count)
