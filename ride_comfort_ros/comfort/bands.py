@@ -99,10 +99,33 @@ def band_rms_from_periodogram(f: np.ndarray, psd: np.ndarray, df: float, *,
                               bands: ThirdOctaveBands | None = None) -> np.ndarray:
     """Band r.m.s. (m/s²) from the bins of a :func:`periodogram` ``(f, psd)`` spaced ``df``
     (Hz), optionally weighted: one periodogram serves the unweighted and weighted bands."""
-    if weighting is not None:
-        psd = psd * analog_power_gain(weighting, f)
-    bands = bands or third_octave_bands()
-    index = np.searchsorted(bands.upper_hz, f, side='right')
-    inside = (f >= bands.lower_hz[0]) & (index < bands.number.size)
-    power = np.bincount(index[inside], weights=psd[inside] * df, minlength=bands.number.size)
-    return np.sqrt(power)
+    return PeriodogramBands(f, df, bands=bands).rms(psd, weighting=weighting)
+
+
+class PeriodogramBands:
+    """The one-third-octave band of every bin of periodograms on the bins ``f`` (Hz,
+    increasing, spaced ``df``), worked out once for all the PSDs on them; each weighting's
+    |W(f)|² is computed once, on the bins inside the bands only."""
+
+    def __init__(self, f: np.ndarray, df: float, *, bands: ThirdOctaveBands | None = None):
+        self.bands = bands or third_octave_bands()
+        index = np.searchsorted(self.bands.upper_hz, f, side='right')
+        inside = np.flatnonzero((f >= self.bands.lower_hz[0]) & (index < self.bands.number.size))
+        # f increases, so the bins inside the bands are one run of them
+        self._inside = slice(int(inside[0]), int(inside[-1]) + 1) if inside.size else slice(0, 0)
+        self._index = index[self._inside]
+        self._f = f[self._inside]
+        self._df = df
+        self._gains: dict[str, np.ndarray] = {}
+
+    def rms(self, psd: np.ndarray, *, weighting: str | None = None) -> np.ndarray:
+        """Band r.m.s. (m/s²) of ``psd`` ((m/s²)²/Hz on the bins), weighted by the analog
+        ``weighting`` if given."""
+        values = psd[self._inside]
+        if weighting is not None:
+            if weighting not in self._gains:
+                self._gains[weighting] = analog_power_gain(weighting, self._f)
+            values = values * self._gains[weighting]
+        power = np.bincount(self._index, weights=values * self._df,
+                            minlength=self.bands.number.size)
+        return np.sqrt(power)

@@ -50,6 +50,13 @@ def rms_of_blocks(blocks: np.ndarray) -> np.ndarray:
     return np.sqrt(np.einsum('ij,ij->i', blocks, blocks) / blocks.shape[1])
 
 
+def n_mv_of_blocks(block_rms: np.ndarray) -> np.ndarray:
+    """N_MV of groups of 5-s r.m.s. values: ``block_rms`` (..., 3, n_blocks) m/s² of Wd x, Wd y
+    and Wb z gives N_MV (...,): 6 times the root-sum-square of the axes' 95th percentiles."""
+    p95 = np.percentile(block_rms, PERCENTILE, axis=-1)
+    return N_MV_FACTOR * np.sqrt(np.sum(p95 * p95, axis=-1))
+
+
 def mean_comfort(ax_wd: np.ndarray, ay_wd: np.ndarray, az_wb: np.ndarray, sample_rate_hz: float
                  ) -> MeanComfort:
     """N_MV of weighted x (Wd), y (Wd), z (Wb EN 12299) accelerations, see module docstring."""
@@ -58,20 +65,26 @@ def mean_comfort(ax_wd: np.ndarray, ay_wd: np.ndarray, az_wb: np.ndarray, sample
         raise SignalShapeError('x, y, z weighted signals must be 1-D of equal length, got '
                                f'{[a.shape for a in axes]}')
     rms = np.array([block_rms(a, sample_rate_hz) for a in axes])  # (3, n_blocks)
+    block_s = round(BLOCK_S * sample_rate_hz) / sample_rate_hz
+    return mean_comfort_of_blocks(rms, block_s, axes[0].size / sample_rate_hz)
+
+
+def mean_comfort_of_blocks(block_rms: np.ndarray, block_s: float, duration_s: float
+                           ) -> MeanComfort:
+    """N_MV of a record of ``duration_s`` from its consecutive 5-s r.m.s. values
+    ``block_rms`` (3, n_blocks) m/s² (blocks of ``block_s``, the sample-rounded 5 s): per
+    5-minute period, or over the whole record when it is shorter (module docstring)."""
+    rms = np.asarray(block_rms, dtype=float)
     blocks_per_period = round(PERIOD_S / BLOCK_S)
     n_blocks = rms.shape[1]
-    duration_s = axes[0].size / sample_rate_hz
     if n_blocks == 0:
         return MeanComfort(None, [], True, duration_s)
     short = n_blocks < blocks_per_period
     n_periods = max(1, n_blocks // blocks_per_period)
     period_blocks = n_blocks if short else blocks_per_period
-    values = []
-    for period in range(n_periods):
-        chunk = rms[:, period * period_blocks:(period + 1) * period_blocks]
-        p95 = np.percentile(chunk, PERCENTILE, axis=1)
-        values.append(float(N_MV_FACTOR * np.sqrt(np.sum(p95 * p95))))
-    used_s = n_periods * period_blocks * round(BLOCK_S * sample_rate_hz) / sample_rate_hz
+    periods = rms[:, :n_periods * period_blocks].reshape(3, n_periods, period_blocks)
+    values = n_mv_of_blocks(periods.transpose(1, 0, 2)).tolist()
+    used_s = n_periods * period_blocks * block_s
     return MeanComfort(max(values), values, short, max(0.0, duration_s - used_s))
 
 

@@ -19,16 +19,9 @@ result from one-sided PSDs, with the time-only quantities (mtvv, vdv, crest fact
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ride_comfort_ros.comfort import (
-    en12299,
-    metrics,
-    scales,
-    sperling,
-    sperling_bin,
-    sperling_das,
-)
+from ride_comfort_ros.comfort import en12299, metrics, scales, sperling, sperling_bin
 from ride_comfort_ros.comfort.bands import (
-    band_rms_from_periodogram,
+    PeriodogramBands,
     band_rms_from_psd,
     periodogram,
     third_octave_bands,
@@ -56,7 +49,11 @@ from ride_comfort_ros.comfort.weighting import (
     validate_sample_rate,
     weight_record,
 )
-from ride_comfort_ros.comfort.windows import SlidingWindowEvaluator
+from ride_comfort_ros.comfort.windows import (
+    EN12299_WEIGHTINGS,
+    RecordParts,
+    evaluate_whole_record,
+)
 from ride_comfort_ros.constants import AXES
 
 MIN_DURATION_S = 1.0  # the running r.m.s. (τ = 1 s) needs one full window
@@ -82,23 +79,6 @@ def _validate_record(accel: ArrayLike, sample_rate_hz: float) -> tuple[np.ndarra
     if bad.size:
         raise SignalShapeError(f'non-finite acceleration at sample {bad[0]}')
     return data, fs
-
-
-def _weighted(data: np.ndarray, fs: float, weighting: str) -> np.ndarray:
-    return weight_record(data, weighting, fs)
-
-
-def _record_as_one_window(data: np.ndarray, weighted: list[np.ndarray], fs: float,
-                          options: EvaluationOptions):
-    """a_w, a_v, MTVV and VDV of every axis: the streaming windows' reduction, over the
-    record as one window, fed the record's (delay-aligned) weighted axes."""
-    n = data.shape[0]
-    evaluator = SlidingWindowEvaluator(fs, window_s=n / fs, hop_s=n / fs, options=options,
-                                       sperling_index=False, en12299=False, dose_axes='xyz')
-    if evaluator.window != n:  # n / fs · fs rounds back to n for any n < 2^52
-        raise SignalShapeError(f'cannot make one window of {n} samples at {fs:g} Hz')
-    (window,) = evaluator.process_weighted(data, weighted)
-    return window
 
 
 def _iso_axis(aw: np.ndarray, fs: float, weighting: str, window, index: int) -> AxisResult:
@@ -133,28 +113,21 @@ def _sperling_result(vertical: float | None, lateral: float | None, variant: str
         das=half_waves[0] if half_waves else None, bin=half_waves[1] if half_waves else None)
 
 
-def _half_wave_results(data: np.ndarray, fs: float, bin_width_mps2: float) -> tuple:
-    """The seed's DAS index and the study's Bin method of the record's z (vertical) and y
-    (lateral), from one cut into half-waves.
-
-    Half-waves are cut at the zero crossings of the vibration: the record's mean (gravity on
-    z, a sensor's offset) is taken off first, as the seed's DAS takes the acceleration with
-    gravity removed; a record whose gravity and tilt were already removed loses only its
-    small mean.
-    """
-    options = sperling_bin.BinOptions(bin_width_mps2)
-    das, bins, counts, frequencies = {}, {}, {}, {}
-    for direction, column in (('vertical', 2), ('lateral', 1)):
-        waves = sperling_das.HalfWaveSplitter(fs).process(data[:, column] - data[:, column].mean())
-        das[direction] = _float(sperling_das.ride_index_from_half_waves(
-            waves.peak_mps2, waves.frequency_hz, direction))
-        counted = sperling_bin.BinCounts.of(waves.peak_mps2, waves.frequency_hz, options)
-        bins[direction] = _float(counted.ride_index(direction))
+def _half_wave_results(parts: RecordParts, bin_width_mps2: float) -> tuple:
+    """The seed's DAS index and the study's Bin method of the record's half-waves of z
+    (vertical) and y (lateral): the windows' own values over the record's one window, with
+    the half-wave counts and the Bin method's common frequency."""
+    window, options = parts.window, sperling_bin.BinOptions(bin_width_mps2)
+    counts, frequencies = {}, {}
+    for direction, waves in zip(('vertical', 'lateral'), parts.half_waves, strict=True):
+        counted = sperling_bin.BinCounts.of(waves.peak, waves.frequency, options)
         frequencies[direction] = _float(counted.common_frequency_hz)
-        counts[direction] = len(waves)
-    return (SperlingDasResult(vertical=das['vertical'], lateral=das['lateral'],
+        counts[direction] = int(waves.peak.size)
+    return (SperlingDasResult(vertical=_float(window.sperling_das_vertical),
+                              lateral=_float(window.sperling_das_lateral),
                               half_waves=DirectionCounts(counts['vertical'], counts['lateral'])),
-            SperlingBinResult(vertical=bins['vertical'], lateral=bins['lateral'],
+            SperlingBinResult(vertical=_float(window.sperling_bin_vertical),
+                              lateral=_float(window.sperling_bin_lateral),
                               common_frequency_hz=DirectionValues(frequencies['vertical'],
                                                                   frequencies['lateral']),
                               bin_width_mps2=options.bin_width_mps2))
@@ -167,6 +140,13 @@ def _tuple(values: np.ndarray) -> tuple[float, ...]:
 def evaluate_record(accel: ArrayLike, sample_rate_hz: float, *,
                     options: EvaluationOptions | None = None) -> ComfortResult:
     """Evaluate a record of accelerations (n, 3) m/s² at ``sample_rate_hz``; see module doc.
+
+    Every metric is the streaming windows' reduction over the record as one window
+    (:func:`~ride_comfort_ros.comfort.windows.evaluate_whole_record`): a_w, a_v, MTVV, VDV,
+    Sperling's Wz (the mean over the record's 5-s blocks, for every variant), the DAS and Bin
+    index (the half-waves cut as a stream cuts them) and N_MV (the same 5-s blocks, in
+    EN 12299's 5-minute periods). What only a whole record has is added here: the crest
+    factor and the ratio checks, MSDV, the maximum of C_c and the one-third-octave bands.
 
     Examples
     --------
@@ -189,62 +169,80 @@ def evaluate_record(accel: ArrayLike, sample_rate_hz: float, *,
     >>> result.iso2631.comfort
     ('fairly uncomfortable',)
     """
+    return evaluate_record_parts(accel, sample_rate_hz, options=options)[0]
+
+
+def evaluate_record_parts(accel: ArrayLike, sample_rate_hz: float, *,
+                          options: EvaluationOptions | None = None, running_rms: bool = False
+                          ) -> tuple[ComfortResult, RecordParts]:
+    """:func:`evaluate_record` and the :class:`~ride_comfort_ros.comfort.windows.RecordParts`
+    it was reduced from (the Wz of every 5-s block, the half-waves and, with ``running_rms``,
+    the running r.m.s. of every sample): what a report plots, from the numbers the table
+    shows."""
     options = options or EvaluationOptions()
     data, fs = _validate_record(accel, sample_rate_hz)
     # A constant axis (a stuck sensor, an axis not measured) has no vibration at all: every
     # weighting rejects a constant exactly, so its weighted signal is exactly zero, not the
     # filters' round-off, and its crest factor and ratios are undefined.
-    constant = np.ptp(data, axis=0) == 0.0
+    constant = np.array([data[:, i].max() == data[:, i].min() for i in range(3)])
     if options.remove_gravity_tilt:
         data = remove_gravity_tilt(data, fs)
+    weighted_by_name: dict[tuple[int, str], np.ndarray] = {}
 
     def weighted_axis(index: int, weighting: str) -> np.ndarray:
-        if constant[index]:
-            return np.zeros(data.shape[0])
-        return _weighted(data[:, index], fs, weighting)
+        """Axis ``index`` weighted by ``weighting``, delay-aligned, each pair computed once."""
+        key = (index, weighting)
+        if key not in weighted_by_name:
+            weighted_by_name[key] = (np.zeros(data.shape[0]) if constant[index]
+                                     else weight_record(data[:, index], weighting, fs))
+        return weighted_by_name[key]
 
     weighted = [weighted_axis(i, w) for i, w in enumerate(options.weightings)]
-    window = _record_as_one_window(data, weighted, fs, options)
-    # What only a whole record has: crest factor, ratios, MSDV, bands, C_c, 5-minute N_MV.
+    en_axes = [weighted_axis(i, w) for i, w in enumerate(EN12299_WEIGHTINGS)]
+    parts = evaluate_whole_record(data, weighted, en_axes, fs, options,
+                                  gravity_removed=options.remove_gravity_tilt,
+                                  running_rms=running_rms)
+    window = parts.window
+    # What only a whole record has: crest factor, ratios, MSDV, bands, C_c.
     iso = _iso_result([_iso_axis(aw, fs, w, window, i)
                        for i, (aw, w) in enumerate(zip(weighted, options.weightings,
                                                        strict=True))],
                       options.k_preset, metrics.msdv(weighted_axis(2, 'Wf'), fs))
-
-    variant = options.sperling_variant
-    sperling_vertical = sperling.wz_from_signal(data[:, 2], fs, 'vertical', variant=variant)
-    sperling_lateral = sperling.wz_from_signal(data[:, 1], fs, 'lateral', variant=variant)
-
-    en_axes = [weighted_axis(0, 'Wd'), weighted_axis(1, 'Wd'), weighted_axis(2, 'Wb_en12299')]
-    mean = en12299.mean_comfort(*en_axes, fs)
+    mean = parts.mean_comfort
     cc_max = []
     for aw in en_axes:
         _, values = en12299.continuous_comfort(aw, fs)
         cc_max.append(_float(values.max()) if values.size else None)
-
-    bands = third_octave_bands()
-    band_axes = []
-    for i in range(3):
-        f, psd = periodogram(data[:, i], fs)
-        df = fs / data.shape[0]
-        band_axes.append(AxisBands(
-            unweighted=_tuple(band_rms_from_periodogram(f, psd, df, bands=bands)),
-            weighted=_tuple(band_rms_from_periodogram(f, psd, df, bands=bands,
-                                                      weighting=options.weightings[i]))))
-    return ComfortResult(
+    result = ComfortResult(
         sample_rate_hz=fs,
         duration_s=data.shape[0] / fs,
         constant_axes=tuple(axis for axis, flat in zip(AXES, constant, strict=True) if flat),
         iso2631=iso,
-        sperling=_sperling_result(sperling_vertical, sperling_lateral, variant, _half_wave_results(
-            data, fs, options.sperling_bin_width_mps2)),
+        sperling=_sperling_result(window.sperling_vertical, window.sperling_lateral,
+                                  options.sperling_variant,
+                                  _half_wave_results(parts, options.sperling_bin_width_mps2)),
         en12299=En12299Result(
             n_mv=_float(mean.n_mv), n_mv_periods=tuple(mean.n_mv_periods),
             short_record=mean.short_record,
             comfort=scales.en12299_mean_comfort_label(mean.n_mv), cc_max=AxisValues(*cc_max),
             n_mv_unused_s=mean.unused_s),
-        bands=BandsResult(_tuple(bands.nominal_hz), *band_axes),
+        bands=_record_bands(data, fs, options.weightings),
     )
+    return result, parts
+
+
+def _record_bands(data: np.ndarray, fs: float, weightings: tuple[str, str, str]
+                  ) -> BandsResult:
+    """One-third-octave band r.m.s. of every axis, unweighted and weighted by the analog
+    weighting: one periodogram per axis serves both, and the bins' bands are found once."""
+    bins = None
+    band_axes = []
+    for i in range(3):
+        f, psd = periodogram(data[:, i], fs)
+        bins = bins or PeriodogramBands(f, fs / data.shape[0], bands=third_octave_bands())
+        band_axes.append(AxisBands(unweighted=_tuple(bins.rms(psd)),
+                                   weighted=_tuple(bins.rms(psd, weighting=weightings[i]))))
+    return BandsResult(_tuple(bins.bands.nominal_hz), *band_axes)
 
 
 def _validate_spectra(f_hz: ArrayLike, psd_by_axis: dict) -> tuple[np.ndarray, dict]:

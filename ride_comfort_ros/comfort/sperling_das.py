@@ -29,6 +29,7 @@ above 20 Hz (the spectral method's literature value is 26 Hz).
 """
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -98,11 +99,24 @@ class HalfWaves:
         return int(self.peak_mps2.size)
 
 
+class SplitterState(NamedTuple):
+    """What a :class:`HalfWaveSplitter` carries between chunks: samples seen, the last sample
+    and its sign (0 until the first non-zero sample), the last crossing (fractional sample
+    index, None before the first) and the running peak |a| of the half-wave in progress."""
+
+    samples_seen: int = 0
+    last_value: float = 0.0
+    last_sign: float = 0.0
+    last_crossing: float | None = None
+    running_peak: float = 0.0
+
+
 class HalfWaveSplitter:
     """Cuts a stream into half-waves between zero crossings; chunk sizes do not matter.
 
-    State carried between chunks: the last sample and its sign, the time of the last crossing
-    and the running peak of the half-wave in progress. ``process(chunk)`` returns the
+    State carried between chunks, one frozen :class:`SplitterState` (``state``): the last
+    sample and its sign, the time of the last crossing and the running peak of the half-wave
+    in progress. ``process(chunk)`` returns the
     half-waves completed by that chunk; fed in any chunks, a record gives the same half-waves
     as fed at once, to round-off of the crossing times.
 
@@ -120,23 +134,16 @@ class HalfWaveSplitter:
 
     def reset(self) -> None:
         """Forget the stream: the next sample starts a new record."""
-        self._samples_seen = 0
-        self._last_value = 0.0
-        self._last_sign = 0.0           # 0 until the first non-zero sample
-        self._last_crossing = None      # sample index (fractional) of the last crossing
-        self._running_peak = 0.0
+        self.state = SplitterState()
 
-    _STATE_ATTRIBUTES = ('_samples_seen', '_last_value', '_last_sign', '_last_crossing',
-                         '_running_peak')
+    def save_state(self) -> 'SplitterState':
+        """A snapshot of the stream state, for :meth:`restore_state` (the state is frozen, so
+        the snapshot is the state itself)."""
+        return self.state
 
-    def save_state(self) -> tuple:
-        """A snapshot of the stream state (a few numbers), for :meth:`restore_state`."""
-        return tuple(getattr(self, name) for name in self._STATE_ATTRIBUTES)
-
-    def restore_state(self, saved: tuple) -> None:
+    def restore_state(self, saved: 'SplitterState') -> None:
         """Go back to a state returned by :meth:`save_state`."""
-        for name, value in zip(self._STATE_ATTRIBUTES, saved, strict=True):
-            setattr(self, name, value)
+        self.state = saved
 
     def process(self, chunk: ArrayLike) -> HalfWaves:
         """The half-waves that end within ``chunk`` (1-D, m/s², finite)."""
@@ -147,34 +154,35 @@ class HalfWaveSplitter:
             return HalfWaves.empty(self.sample_rate_hz)
         if not np.all(np.isfinite(values)):
             raise SignalShapeError('the chunk holds NaN or infinite samples')
-        start = self._samples_seen
-        signs = self._signs_held(values)
+        state = self.state
+        start = state.samples_seen
+        signs = self._signs_held(values, state.last_sign)
         # a crossing before sample j: the held sign changes from one non-zero sign to the other
         changes = np.flatnonzero(signs[1:] != signs[:-1])
         changes += 1  # in place: a new array of this size costs more than the work (page faults)
-        if signs[0] != self._last_sign and self._last_sign != 0:
+        if signs[0] != state.last_sign and state.last_sign != 0:
             changes = np.concatenate(([0], changes))
         elif changes.size and signs[changes[0] - 1] == 0:
             changes = changes[1:]  # the stream's first sign after its leading zeros: no crossing
         before = values[changes - 1]
         if changes.size and changes[0] == 0:
-            before[0] = self._last_value
+            before[0] = state.last_value
         crossing_at = start + changes - 1 + before / (before - values[changes])
         magnitudes = np.abs(values)
-        peaks_before = self._peaks_between(magnitudes, changes)
-        waves = self._complete(crossing_at, peaks_before)
+        peaks_before = self._peaks_between(magnitudes, changes, state.running_peak)
+        waves = self._complete(crossing_at, peaks_before, state.last_crossing)
         # the half-wave still open at the end of the chunk
         tail = magnitudes[changes[-1]:] if changes.size else magnitudes
-        self._running_peak = max(self._running_peak if not changes.size else 0.0,
-                                 float(tail.max()))
-        if changes.size:
-            self._last_crossing = float(crossing_at[-1])
-        self._last_value = float(values[-1])
-        self._last_sign = float(signs[-1])
-        self._samples_seen += values.size
+        self.state = SplitterState(
+            samples_seen=start + values.size, last_value=float(values[-1]),
+            last_sign=float(signs[-1]),
+            last_crossing=float(crossing_at[-1]) if changes.size else state.last_crossing,
+            running_peak=max(state.running_peak if not changes.size else 0.0,
+                             float(tail.max())))
         return waves
 
-    def _signs_held(self, values: np.ndarray) -> np.ndarray:
+    @staticmethod
+    def _signs_held(values: np.ndarray, last_sign: float) -> np.ndarray:
         """Sign of every sample, a zero taking the sign before it (the stream's, at first)."""
         signs = np.sign(values)
         nonzero = signs != 0
@@ -182,29 +190,32 @@ class HalfWaveSplitter:
             return signs
         index = np.where(nonzero, np.arange(values.size), -1)
         np.maximum.accumulate(index, out=index)
-        held = np.where(index >= 0, signs[np.maximum(index, 0)], self._last_sign)
+        held = np.where(index >= 0, signs[np.maximum(index, 0)], last_sign)
         return held
 
-    def _peaks_between(self, magnitudes: np.ndarray, changes: np.ndarray) -> np.ndarray:
+    @staticmethod
+    def _peaks_between(magnitudes: np.ndarray, changes: np.ndarray, running_peak: float
+                       ) -> np.ndarray:
         """Peak |a| of each half-wave that ends at one of ``changes`` (its first being open)."""
         if not changes.size:
             return np.empty(0)
         peaks = np.empty(changes.size)
         # the segment before the first change continues the half-wave in progress
-        peaks[0] = max(self._running_peak,
+        peaks[0] = max(running_peak,
                        float(magnitudes[:changes[0]].max()) if changes[0] > 0 else 0.0)
         if changes.size > 1:   # [c_k, c_k+1) for consecutive changes; the last runs on
             peaks[1:] = np.maximum.reduceat(magnitudes, changes)[:-1]
         return peaks
 
-    def _complete(self, crossing_at: np.ndarray, peaks: np.ndarray) -> HalfWaves:
+    def _complete(self, crossing_at: np.ndarray, peaks: np.ndarray,
+                  last_crossing: float | None) -> HalfWaves:
         """Half-waves between consecutive crossings; the first needs the previous crossing."""
         if not crossing_at.size:
             return HalfWaves.empty(self.sample_rate_hz)
-        if self._last_crossing is None:  # the stream's first crossing closes no half-wave
+        if last_crossing is None:  # the stream's first crossing closes no half-wave
             starts, ends, peaks = crossing_at[:-1], crossing_at[1:], peaks[1:]
         else:
-            starts = np.concatenate(([self._last_crossing], crossing_at[:-1]))
+            starts = np.concatenate(([last_crossing], crossing_at[:-1]))
             ends = crossing_at
         duration_s = (ends - starts) / self.sample_rate_hz
         return HalfWaves(start_sample=starts, end_sample=ends, peak_mps2=peaks,

@@ -1,8 +1,9 @@
 """Ride-comfort reports: the numbers behind the plots, the PNG plots and one HTML page.
 
-- :mod:`.data`: pure functions that compute what a report shows (Welch PSD per axis,
-  one-third-octave band r.m.s., running r.m.s. and Sperling Wz over time, and for a vehicle
-  its modes and the frequency-domain vs time-domain comparison);
+- :mod:`.data`: pure functions that compute what a report shows (Welch PSD per axis; the
+  one-third-octave band r.m.s., the running r.m.s. and Sperling Wz over time as the
+  record's evaluation computed them; for a vehicle its modes and the frequency-domain vs
+  time-domain comparison);
 - :mod:`.plots`: one PNG per figure, matplotlib with the Agg canvas (no pyplot state);
 - :mod:`.html`: one self-contained ``index.html`` that references only its own PNG files;
 - :func:`write_report`: all of it into one directory.

@@ -6,11 +6,12 @@ For a record (CSV, bag, or a simulated ride):
 
 - :func:`welch_psd`: acceleration PSD per axis by Welch's method (Hann, 50 % overlap, mean
   removed, so gravity does not show);
-- :func:`third_octave_rms`: one-third-octave band r.m.s. per axis, unweighted and with the
-  ISO 2631-1 weighting of the axis (their root-sum-square is the time-domain a_w);
-- :func:`running_rms_history`: weighted running r.m.s. (ISO 2631-1 6.3.1, τ = 1 s) per axis;
-- :func:`sperling_history`: Sperling Wz vertical / lateral in consecutive 5-s windows;
-- :func:`build_record_report`: all of it plus :func:`evaluate_record`'s table.
+- :func:`build_record_report`: that PSD, :func:`evaluate_record`'s table and what it was
+  reduced from (:func:`~ride_comfort_ros.comfort.evaluate.evaluate_record_parts`), so that
+  every plotted value is one the table's numbers come from: the one-third-octave band r.m.s.
+  per axis, unweighted and weighted (the record's bands); the weighted running r.m.s. per
+  axis (ISO 2631-1 6.3.1, τ = 1 s, the options' method: its maximum is the table's MTVV);
+  Sperling's Wz of every 5-s block (the record's Wz is their (mean of Wz¹⁰)^0.1).
 
 For a vehicle model (:func:`build_vehicle_report`): the modes, the frequency-domain PSD of a
 measurement point (``S_yy = H S_r H^H``, :mod:`ride_comfort_ros.analysis.frequency`), a
@@ -24,17 +25,17 @@ import numpy as np
 from scipy import signal
 
 from ride_comfort_ros.comfort import metrics, sperling
-from ride_comfort_ros.comfort.bands import band_rms_from_signal, third_octave_bands
+from ride_comfort_ros.comfort.bands import third_octave_bands
 from ride_comfort_ros.comfort.errors import ComfortError
-from ride_comfort_ros.comfort.evaluate import EvaluationOptions, evaluate_record
+from ride_comfort_ros.comfort.evaluate import EvaluationOptions, evaluate_record_parts
 from ride_comfort_ros.comfort.orientation import remove_gravity_tilt
 from ride_comfort_ros.comfort.results import ComfortResult
 from ride_comfort_ros.comfort.weighting import (
     analog_response,
     digital_response,
     validate_sample_rate,
-    weight_record,
 )
+from ride_comfort_ros.comfort.windows import RecordParts
 from ride_comfort_ros.constants import AXES
 from ride_comfort_ros.report.errors import ReportInputError
 from ride_comfort_ros.roughness.units import kmh_from_mps
@@ -76,12 +77,14 @@ class BandSpectra:
 
 @dataclass(frozen=True)
 class RunningRms:
-    """Weighted running r.m.s. per axis (m/s²) at times ``t_s`` (s, end of each 1-s window)."""
+    """Weighted running r.m.s. per axis (m/s²) at times ``t_s`` (s, the last sample of each
+    τ window; ``method`` 'linear' or 'exponential', ISO 2631-1 6.3.1)."""
 
     t_s: np.ndarray
     values: dict
     tau_s: float
     weightings: dict
+    method: str = 'linear'
 
 
 @dataclass(frozen=True)
@@ -189,96 +192,41 @@ def welch_psd(accel, sample_rate_hz: float, *, segment_s: float = DEFAULT_PSD_SE
                        method=f'Welch, Hann {per_segment / fs:g} s segments, 50 % overlap')
 
 
-def third_octave_rms(accel, sample_rate_hz: float, *, weightings=('Wd', 'Wd', 'Wk'),
-                     f_min_hz: float = 0.5, f_max_hz: float = 80.0) -> BandSpectra:
-    """One-third-octave band r.m.s. per axis, unweighted and weighted (m/s²).
-
-    Parameters
-    ----------
-    accel : array_like, shape (n, 3)
-        Accelerations x, y, z, m/s².
-    sample_rate_hz : float
-        Sample rate, Hz.
-    weightings : tuple of 3 str, optional
-        ISO 2631-1 weighting of x, y, z (applied as the analog |W(f)| to the periodogram).
-    f_min_hz, f_max_hz : float, optional
-        Range of the band centres, Hz (ISO 2631-1 weightings: 0.5 to 80 Hz).
-    """
-    data, fs = _checked_record(accel, sample_rate_hz)
-    bands = third_octave_bands(f_min_hz, f_max_hz)
-    unweighted, weighted = {}, {}
-    for i, (axis, weighting) in enumerate(zip(AXES, weightings, strict=True)):
-        unweighted[axis] = band_rms_from_signal(data[:, i], fs, bands=bands)
-        weighted[axis] = band_rms_from_signal(data[:, i], fs, weighting=weighting, bands=bands)
+def record_bands(evaluation: ComfortResult, weightings) -> BandSpectra:
+    """The record's one-third-octave band r.m.s. (``evaluation.bands``) as the report plots
+    them: unweighted and by the analog weighting of each axis (m/s²); their root-sum-square
+    is the record's a_w to the digital filters' accuracy."""
+    bands = third_octave_bands()
+    by_axis = {axis: getattr(evaluation.bands, axis) for axis in AXES}
     return BandSpectra(nominal_hz=bands.nominal_hz, centre_hz=bands.centre_hz,
-                       unweighted=unweighted, weighted=weighted,
+                       unweighted={a: np.array(v.unweighted) for a, v in by_axis.items()},
+                       weighted={a: np.array(v.weighted) for a, v in by_axis.items()},
                        weightings=dict(zip(AXES, weightings, strict=True)))
 
 
-def running_rms_history(accel, sample_rate_hz: float, *, weightings=('Wd', 'Wd', 'Wk'),
-                        tau_s: float = metrics.RUNNING_RMS_TAU_S) -> RunningRms:
-    """Running r.m.s. (linear, ISO 2631-1 eq. 2) of each axis over the last ``tau_s``.
-
-    Parameters
-    ----------
-    accel : array_like, shape (n, 3)
-        Accelerations x, y, z, m/s².
-    sample_rate_hz : float
-        Sample rate, Hz.
-    weightings : tuple of 3 (str or None), optional
-        Weighting of each axis; None leaves the axis unweighted (its mean is then removed,
-        so gravity does not count).
-    tau_s : float, optional
-        Integration time, s (1 s as recommended for MTVV).
-
-    Returns
-    -------
-    RunningRms
-        Value k covers samples k .. k + L - 1 (L = round(τ fs)) and is placed at the time of
-        its last sample, (k + L - 1) / fs s after the first sample.
-    """
-    data, fs = _checked_record(accel, sample_rate_hz)
-    window = max(1, round(tau_s * fs))
-    if data.shape[0] < window:
-        raise ReportInputError(f'record of {data.shape[0] / fs:g} s is shorter than the '
-                               f'running r.m.s. window of {tau_s:g} s')
-    values = {}
-    for i, (axis, weighting) in enumerate(zip(AXES, weightings, strict=True)):
-        column = data[:, i]
-        if weighting is None:
-            shaped = column - column.mean()
-        else:
-            shaped = weight_record(column, weighting, fs)
-        values[axis] = metrics.running_rms(shaped, fs, tau_s=tau_s, method='linear')
-    t = (np.arange(data.shape[0] - window + 1) + window - 1) / fs
-    return RunningRms(t_s=t, values=values, tau_s=float(tau_s),
-                      weightings=dict(zip(AXES, weightings, strict=True)))
+def record_running_rms(parts: RecordParts, sample_rate_hz: float, options: EvaluationOptions
+                       ) -> RunningRms:
+    """The running r.m.s. the record's MTVV is the maximum of, per axis, from the sample where
+    it covers a whole τ (linear) or from the first (exponential)."""
+    values = parts.running_rms
+    valid = np.flatnonzero(~np.isnan(values[:, 2]))
+    return RunningRms(t_s=valid / sample_rate_hz,
+                      values={axis: values[valid, i] for i, axis in enumerate(AXES)},
+                      tau_s=metrics.RUNNING_RMS_TAU_S,
+                      weightings=dict(zip(AXES, options.weightings, strict=True)),
+                      method=options.running_rms_method)
 
 
-def sperling_history(accel, sample_rate_hz: float, *, window_s: float = DEFAULT_SPERLING_WINDOW_S,
-                     variant: str = 'continuous') -> SperlingHistory:
-    """Sperling Wz of z (vertical) and y (lateral) in consecutive windows of ``window_s``.
-
-    Each window is evaluated on its own (:func:`sperling.wz_from_signal` with one window), so
-    the whole-record Wz is (mean of the windows' Wz¹⁰)^0.1. An incomplete last window is
-    left out; times are the window centres (s from the first sample).
-    """
-    data, fs = _checked_record(accel, sample_rate_hz)
-    length = round(window_s * fs)
-    count = data.shape[0] // length if length > 0 else 0
-    if count == 0:
-        raise ReportInputError(f'record of {data.shape[0] / fs:g} s is shorter than one '
-                               f'Sperling window of {window_s:g} s')
-    vertical, lateral = np.empty(count), np.empty(count)
-    for k in range(count):
-        rows = data[k * length:(k + 1) * length]
-        vertical[k] = sperling.wz_from_signal(rows[:, 2], fs, 'vertical', variant=variant,
-                                              window_s=window_s)
-        lateral[k] = sperling.wz_from_signal(rows[:, 1], fs, 'lateral', variant=variant,
-                                             window_s=window_s)
-    t = (np.arange(count) + 0.5) * length / fs
-    return SperlingHistory(t_s=t, vertical=vertical, lateral=lateral, window_s=length / fs,
-                           variant=variant)
+def record_sperling_history(parts: RecordParts, variant: str) -> SperlingHistory:
+    """Wz of each 5-s block of the record (times: the blocks' centres, s); the record's Wz is
+    (mean of their Wz¹⁰)^0.1. An incomplete last block is in none."""
+    blocks = parts.sperling_blocks
+    if blocks is None or not len(blocks):
+        raise ReportInputError(f'record of {parts.window.end_time_s:g} s is shorter than one '
+                               f'Sperling window of {DEFAULT_SPERLING_WINDOW_S:g} s')
+    t = (np.arange(len(blocks)) + 0.5) * parts.block_s
+    return SperlingHistory(t_s=t, vertical=blocks[:, 0].copy(), lateral=blocks[:, 1].copy(),
+                           window_s=parts.block_s, variant=variant)
 
 
 def weighting_accuracy_warnings(sample_rate_hz: float, weightings) -> list[str]:
@@ -327,18 +275,17 @@ def build_record_report(accel, sample_rate_hz: float, *, title: str, source: str
     options = options or EvaluationOptions()
     data, fs = _checked_record(accel, sample_rate_hz)
     try:
-        evaluation = evaluate_record(data, fs, options=options)
+        evaluation, parts = evaluate_record_parts(data, fs, options=options, running_rms=True)
     except ComfortError as error:
         raise ReportInputError(str(error)) from None
+    sperling = record_sperling_history(parts, options.sperling_variant)
     if options.remove_gravity_tilt:
         data = remove_gravity_tilt(data, fs)
-    sperling_variant = options.sperling_variant
     return RecordReport(
         title=title, source=source, sample_rate_hz=fs, duration_s=data.shape[0] / fs,
         evaluation=evaluation, psd=welch_psd(data, fs),
-        bands=third_octave_rms(data, fs, weightings=options.weightings),
-        running_rms=running_rms_history(data, fs, weightings=options.weightings),
-        sperling=sperling_history(data, fs, variant=sperling_variant),
+        bands=record_bands(evaluation, options.weightings),
+        running_rms=record_running_rms(parts, fs, options), sperling=sperling,
         problems=tuple(problems), notes=tuple(notes),
         warnings=tuple(weighting_accuracy_warnings(fs, options.weightings)))
 

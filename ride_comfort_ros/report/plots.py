@@ -204,7 +204,7 @@ def plot_time_history(running, sperling_history, path, *, overall_aw=None,
         if overall_aw is not None and overall_aw.get(axis) is not None:
             top.axhline(overall_aw[axis], color=AXIS_COLOURS[axis], linestyle=':',
                         linewidth=1.2)
-    top.set_ylabel(f'running r.m.s., τ = {running.tau_s:g} s (m/s²)')
+    top.set_ylabel(f'running r.m.s. ({running.method}), τ = {running.tau_s:g} s (m/s²)')
     highest_rms = max(float(np.max(v)) if v.size else 0.0 for v in running.values.values())
     top.set_ylim(0.0, max(highest_rms, 1e-12) * 1.3)  # headroom for the legend
     top.grid(True, alpha=0.3)

@@ -99,12 +99,16 @@ def test_the_whole_record_result_carries_the_bin_method_with_its_frequency_and_w
 
     fs = 500.0
     data = _two_sines(fs, 20.0)
-    data[:, 2] += 9.81            # gravity on z: the record's mean is taken off first
+    data[:, 2] += 9.81            # gravity on z: its slowly varying mean is taken off first
     result = evaluate_record(data, fs).sperling
     assert result.bin.bin_width_mps2 == 0.1
     assert result.bin.common_frequency_hz.vertical == pytest.approx(2.0, rel=1e-3)
     assert result.bin.common_frequency_hz.lateral == pytest.approx(3.0, rel=1e-3)
-    assert result.bin.vertical == pytest.approx(result.das.vertical, rel=1e-9)
+    # The offset's low pass (0.05 Hz, second order) lets (0.05 / 2)² = 6.3e-4 of the 2 Hz
+    # vibration through (less of the 3 Hz), so the half-waves' peaks differ by up to that,
+    # their b³ by three times that: the bin's value and DAS agree within 2e-3.
+    assert result.bin.vertical == pytest.approx(result.das.vertical, rel=2e-3)
+    assert result.bin.lateral == pytest.approx(result.das.lateral, rel=2e-3)
     wider = evaluate_record(data, fs, options=EvaluationOptions(sperling_bin_width_mps2=1.0))
     assert wider.sperling.bin.bin_width_mps2 == 1.0
     with pytest.raises(OptionError, match='bin_width_mps2'):

@@ -5,13 +5,7 @@ import pytest
 
 from ride_comfort_ros.comfort.evaluate import evaluate_record
 from ride_comfort_ros.report import ReportInputError, build_record_report, build_vehicle_report
-from ride_comfort_ros.report.data import (
-    running_rms_history,
-    simulation_rate_hz,
-    sperling_history,
-    third_octave_rms,
-    welch_psd,
-)
+from ride_comfort_ros.report.data import simulation_rate_hz, welch_psd
 from ride_comfort_ros.report.plots import comfort_thresholds
 
 FS = 200.0
@@ -32,6 +26,13 @@ def record(duration_s, *sines, fs=FS):
     return t, accel
 
 
+def report_of(accel, fs=FS, **options):
+    from ride_comfort_ros.comfort.evaluate import EvaluationOptions
+
+    return build_record_report(accel, fs, title='test', source='test',
+                               options=EvaluationOptions(**options))
+
+
 def test_welch_psd_integrates_to_the_sine_power_and_ignores_gravity():
     _, accel = record(60.0, (2, 0.8, 4.0), (1, 0.3, 1.5))
     spectra = welch_psd(accel, FS)
@@ -47,7 +48,7 @@ def test_welch_psd_integrates_to_the_sine_power_and_ignores_gravity():
 def test_band_rms_of_a_sine_sits_in_its_own_band():
     # 4 Hz over 30 s: a whole number of cycles, so the periodogram has one line, no leakage
     _, accel = record(30.0, (2, 0.5, 4.0))
-    bands = third_octave_rms(accel, FS)
+    bands = report_of(accel).bands
     index = int(np.flatnonzero(bands.nominal_hz == 4.0)[0])
     assert bands.unweighted['z'][index] == pytest.approx(0.5 / np.sqrt(2), rel=1e-9)
     others = np.delete(bands.unweighted['z'], index)
@@ -57,7 +58,7 @@ def test_band_rms_of_a_sine_sits_in_its_own_band():
 def test_weighted_band_rms_matches_the_iso8041_reference_value_of_wd():
     # Not on the FFT grid: the leakage outside the 16 Hz band is < 0.1 % of the power
     _, accel = record(100.0, (0, 1.0, REFERENCE_HZ))
-    bands = third_octave_rms(accel, FS)
+    bands = report_of(accel).bands
     index = int(np.flatnonzero(bands.nominal_hz == 16.0)[0])
     # 4 significant figures in the standard's table -> 0.1 %; 0.5 % allows for the leakage
     assert bands.weighted['x'][index] == pytest.approx(WD_AT_REFERENCE / np.sqrt(2), rel=5e-3)
@@ -69,7 +70,7 @@ def test_weighted_bands_combine_to_the_time_domain_aw():
     # at 200 Hz they are a few % high, see test_a_low_sample_rate_is_flagged_on_the_page.
     _, accel = record(60.0, (2, 0.4, 1.0), (2, 0.6, 5.0), (2, 0.3, 16.0),
                       (0, 0.2, 2.0), (0, 0.2, 8.0), (1, 0.5, 0.8), (1, 0.1, 12.5), fs=FAST_FS)
-    bands = third_octave_rms(accel, FAST_FS)
+    bands = report_of(accel, FAST_FS).bands
     evaluation = evaluate_record(accel, FAST_FS)
     for axis in 'xyz':
         root_sum_square = np.sqrt(np.sum(bands.weighted[axis] ** 2))
@@ -77,21 +78,32 @@ def test_weighted_bands_combine_to_the_time_domain_aw():
         assert root_sum_square == pytest.approx(evaluation.iso2631.axis(axis).aw, rel=0.01)
 
 
-def test_unweighted_running_rms_of_a_sine_is_amplitude_over_root_two():
-    _, accel = record(10.0, (2, 0.9, 4.0), (0, 0.2, 3.0))
-    history = running_rms_history(accel, FS, weightings=(None, None, None))
-    # every 1-s window holds a whole number of cycles: exact to round-off
-    assert np.allclose(history.values['z'], 0.9 / np.sqrt(2), rtol=1e-9)
-    assert np.allclose(history.values['x'], 0.2 / np.sqrt(2), rtol=1e-9)
-    assert np.allclose(history.values['y'], 0.0, atol=1e-12)
+def test_running_rms_is_the_one_whose_maximum_is_the_tables_mtvv():
+    # Two methods: the report's history (the evaluation's own running r.m.s.) against the
+    # closed-form running r.m.s. of the record's weighted axes (metrics.running_rms).
+    from ride_comfort_ros.comfort import metrics
+    from ride_comfort_ros.comfort.weighting import weight_record
+
+    _, accel = record(10.0, (2, 0.9, 4.0), (0, 0.2, 3.0), (1, 0.4, 1.3))
+    report = report_of(accel)
+    history = report.running_rms
     window = round(history.tau_s * FS)
     assert history.t_s.size == accel.shape[0] - window + 1
     assert history.t_s[0] == pytest.approx((window - 1) / FS)
+    for index, (axis, weighting) in enumerate(zip('xyz', ('Wd', 'Wd', 'Wk'), strict=True)):
+        expected = metrics.running_rms(weight_record(accel[:, index], weighting, FS), FS)
+        # the same sums in another order (cumulative vs direct): round-off of 1e-9 relative
+        assert np.allclose(history.values[axis], expected, rtol=1e-9, atol=1e-12)
+        assert np.max(history.values[axis]) == pytest.approx(
+            report.evaluation.iso2631.axis(axis).mtvv, rel=1e-12)
+    exponential = report_of(accel, running_rms_method='exponential').running_rms
+    assert exponential.method == 'exponential'
+    assert exponential.t_s.size == accel.shape[0]  # defined from the first sample
 
 
 def test_weighted_running_rms_follows_the_weighting_at_the_reference_frequency():
     _, accel = record(20.0, (0, 1.0, REFERENCE_HZ), fs=FAST_FS)
-    history = running_rms_history(accel, FAST_FS)
+    history = report_of(accel, FAST_FS).running_rms
     steady = history.values['x'][history.t_s > 5.0]
     # ISO 8041 value (4 digits) against the digital Wd filter at 500 Hz (0.3 %): 0.5 %
     assert np.median(steady) == pytest.approx(WD_AT_REFERENCE / np.sqrt(2), rel=5e-3)
@@ -106,12 +118,16 @@ def sperling_of_one_line(peak_mps2, f_hz, correction):
 def test_sperling_history_of_sines_matches_the_closed_form_in_every_window():
     # 2 Hz vertical and 1 Hz lateral: whole cycles in 5 s, one spectral line per window
     _, accel = record(22.0, (2, 0.5, 2.0), (1, 0.3, 1.0))
-    history = sperling_history(accel, FS)
+    report = report_of(accel)
+    history = report.sperling
     assert history.t_s.tolist() == pytest.approx([2.5, 7.5, 12.5, 17.5])  # last 2 s left out
     vertical = sperling_of_one_line(0.5, 2.0, 0.325 * 2.0**2)   # F = 0.325 f² below 5.9 Hz
     lateral = sperling_of_one_line(0.3, 1.0, 0.8 * 1.0**2)      # F = 0.8 f² below 5.4 Hz
     assert np.allclose(history.vertical, vertical, rtol=1e-9)
     assert np.allclose(history.lateral, lateral, rtol=1e-9)
+    # the record's Wz is the blocks' (mean of Wz^10)^0.1
+    assert report.evaluation.sperling.vertical == pytest.approx(
+        np.mean(history.vertical ** 10) ** 0.1, rel=1e-12)
 
 
 def test_comfort_thresholds_are_those_of_iso2631_annex_c():
@@ -132,8 +148,6 @@ def test_bad_records_are_refused_with_a_clear_error(accel, message):
 def test_a_record_shorter_than_one_sperling_window_is_refused():
     _, accel = record(3.0, (2, 0.5, 2.0))
     with pytest.raises(ReportInputError, match='Sperling window'):
-        sperling_history(accel, FS)
-    with pytest.raises(ReportInputError):
         build_record_report(accel, FS, title='short', source='test')
 
 
