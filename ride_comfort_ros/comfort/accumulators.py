@@ -294,12 +294,15 @@ class Iso2631Accumulator:
         vdv = metrics.vdv_from_sum_of_fourth_powers(sums[:, 3:], self.sample_rate_hz)
         return aw, av, peak, vdv
 
-    def forget_before(self) -> None:
-        """Keep only the g-blocks that the next window shares with the last one."""
+    def forget_before(self, next_start: int) -> None:
+        """Drop the g-blocks that end before ``next_start``, where the next window starts
+        (g divides the window, so the next window starts on a block boundary)."""
         state = self.state
-        first_kept = max(0, len(state.maxima) - (self._blocks_per_window - 1))
-        self.state = dataclasses.replace(state, sums=state.sums[first_kept:],
-                                         maxima=state.maxima[first_kept:])
+        offset = state.count - len(state.sums)  # blocks already dropped
+        first_kept = min(max(0, next_start // self.block - offset), len(state.sums))
+        if first_kept:
+            self.state = dataclasses.replace(state, sums=state.sums[first_kept:],
+                                             maxima=state.maxima[first_kept:])
 
     def running_rms(self) -> np.ndarray:
         """The running r.m.s. (n, doses) of every sample fed (``keep_running``), m/s²."""

@@ -324,10 +324,8 @@ class SlidingWindowEvaluator:
     def _forget_what_no_window_needs(self) -> None:
         # The next window ends at (g_count + 1)·g or later and starts window samples earlier.
         next_start = (self._iso.state.count + 1) * self._g - self.window
-        self._iso.forget_before()
-        for accumulator in (self._sperling, self._en12299, self._half_waves):
-            if accumulator is not None:
-                accumulator.forget_before(next_start)
+        for accumulator in self._accumulators:
+            accumulator.forget_before(next_start)
 
     def _evaluate(self, first_new: int) -> list[WindowResult]:
         """Results of the windows ending in the g-blocks first_new .. g_count - 1."""
