@@ -455,6 +455,8 @@ class DirectionWaves:
         return (self.start, self.end, self.terms, self.peak, self.frequency)
 
     def joined(self, other: 'DirectionWaves') -> 'DirectionWaves':
+        if not self.start.size:  # nothing kept yet: no copy
+            return other
         return DirectionWaves(*(np.concatenate([a, b]) for a, b in
                                 zip(self.columns(), other.columns(), strict=True)))
 
