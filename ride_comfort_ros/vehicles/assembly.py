@@ -28,7 +28,8 @@ import numpy as np
 from ride_comfort_ros.vehicles.errors import VehicleModelError
 from ride_comfort_ros.vehicles.schema import GROUND, VehicleSpec
 
-CONTACT_AXES = {'vertical': np.array([0.0, 0.0, 1.0]), 'lateral': np.array([0.0, 1.0, 0.0])}
+CONTACT_DIRECTION_VECTORS = {'vertical': np.array([0.0, 0.0, 1.0]),
+                             'lateral': np.array([0.0, 1.0, 0.0])}
 
 
 def skew(vector: np.ndarray) -> np.ndarray:
@@ -75,7 +76,7 @@ class Kinematics:
         if rotational:
             raise VehicleModelError(f'a rotational connection cannot end at contact {end!r}')
         input_map = np.zeros((3, n_u))
-        input_map[:, index] = CONTACT_AXES[self.contact_directions[index]]
+        input_map[:, index] = CONTACT_DIRECTION_VECTORS[self.contact_directions[index]]
         return np.zeros((3, self.n_dofs)), input_map
 
 
