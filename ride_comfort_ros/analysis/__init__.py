@@ -1,4 +1,4 @@
-"""Frequency-domain ride analysis (the seed study's method): D(ω), H(ω), S_yy, comfort."""
+"""Frequency-domain ride analysis (the study's method): D(ω), H(ω), S_yy, comfort."""
 
 from ride_comfort_ros.analysis.errors import AnalysisError
 from ride_comfort_ros.analysis.frequency import (

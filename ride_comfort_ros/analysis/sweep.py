@@ -1,4 +1,4 @@
-"""Frequency-domain comfort against speed: the seed's results read as curves.
+"""Frequency-domain comfort against speed: the study's results read as curves.
 
 One :func:`~ride_comfort_ros.analysis.frequency.analyze` per speed, with the same profile and
 frequency grid, so each entry equals ``ride-comfort analyze`` at that speed. For a rail

@@ -1,6 +1,6 @@
 """``ride-comfort analyze --vehicle NAME --speed KMH``: frequency-domain ride comfort.
 
-The seed study's method: dynamic stiffness D(ω) = K + iωC - ω²M, frequency responses of every
+The study's method: dynamic stiffness D(ω) = K + iωC - ω²M, frequency responses of every
 measurement point to every wheel input, response spectra S_yy = H S_r H^H with the roughness
 cross-spectral matrix, then ISO 2631-1 a_w, Sperling W_z and one-third-octave r.m.s. per
 point. The JSON has the ``iso2631`` and ``sperling`` keys of ``ride-comfort evaluate`` for the

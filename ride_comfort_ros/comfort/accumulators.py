@@ -8,7 +8,7 @@ One accumulator per family of metrics, each fed its own inputs chunk by chunk:
 - :class:`SperlingAccumulator` (Sperling Wz): Wz^10 of every 5-s block of raw z and y.
 - :class:`En12299Accumulator` (EN 12299 N_MV): the r.m.s. of every 5-s block of the EN 12299
   weighted x, y, z.
-- :class:`HalfWaveAccumulator` (the seed's DAS index and the study's Bin method): the
+- :class:`HalfWaveAccumulator` (the study's DAS index and Bin method): the
   half-waves of z and y, cut at the zero crossings of the vibration.
 
 Everything an accumulator carries from one chunk to the next is one frozen object, its

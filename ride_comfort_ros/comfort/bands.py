@@ -3,7 +3,7 @@
 Exact centres are 10^(n/10) Hz, edges centre · 10^(±1/20); nominal centres are the preferred
 numbers (0.5, 0.63, 0.8, 1, 1.25, ... 80 Hz). The band r.m.s. values of the weighted signal
 combine to the weighted r.m.s.: sqrt(Σ band²) = a_w when the bands cover the weighting's range
-(this is the seed method's RMSAR and the link to the frequency-domain analysis).
+(this is the study's RMSAR and the link to the frequency-domain analysis).
 """
 
 from dataclasses import dataclass

@@ -114,7 +114,7 @@ def _sperling_result(vertical: float | None, lateral: float | None, variant: str
 
 
 def _half_wave_results(parts: RecordParts, bin_width_mps2: float) -> tuple:
-    """The seed's DAS index and the study's Bin method of the record's half-waves of z
+    """The study's DAS index and Bin method of the record's half-waves of z
     (vertical) and y (lateral): the windows' own values over the record's one window, with
     the half-wave counts and the Bin method's common frequency."""
     window, options = parts.window, sperling_bin.BinOptions(bin_width_mps2)

@@ -79,7 +79,7 @@ class DirectionCounts:
 
 @dataclasses.dataclass(frozen=True)
 class SperlingDasResult:
-    """The seed's DAS (half-wave) ride index, vertical and lateral, and how many half-waves
+    """The study's DAS (half-wave) ride index, vertical and lateral, and how many half-waves
     it averages (:mod:`~ride_comfort_ros.comfort.sperling_das`; None without a half-wave)."""
 
     vertical: float | None
@@ -111,7 +111,7 @@ class SperlingBinResult:
 @dataclasses.dataclass(frozen=True)
 class SperlingResult:
     """Sperling's ride index Wz, vertical and lateral, with its two verbal scales, and the
-    seed's DAS index and the study's Bin method of a time signal (``das``, ``bin``; None from
+    study's DAS index and Bin method of a time signal (``das``, ``bin``; None from
     a spectrum, which has no half-waves)."""
 
     vertical: float | None

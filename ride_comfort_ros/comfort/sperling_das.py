@@ -1,8 +1,8 @@
-"""The seed's DAS (half-wave) Sperling ride index, vertical and lateral, streaming.
+"""The study's DAS (half-wave) Sperling ride index, vertical and lateral, streaming.
 
 C is Sperling's constant, :data:`ride_comfort_ros.constants.SPERLING_CONSTANT`.
 
-The seed describes the Indian practice beside its Table 3: "In DAS method, since the frequency
+The study describes the Indian practice beside its Table 3: "In DAS method, since the frequency
 of every half wave has to be considered individually, some of the half waves may have
 frequencies less than 0.5 Hz for which a correction factor of 0 has been assigned." Our reading
 of it, in one place:
@@ -12,7 +12,7 @@ of it, in one place:
   around each sign change; a sample of exactly 0 keeps the sign before it);
 - a half-wave i has its peak b_i = max |a| (cm/s², the largest sample) and the frequency
   f_i = 1 / (2 · its duration) of the sine it would be half of;
-- it is weighted by F(f_i) of the seed's Table 3 (:func:`table3_factor`, 0 below 0.5 Hz);
+- it is weighted by F(f_i) of the study's Table 3 (:func:`table3_factor`, 0 below 0.5 Hz);
 - the ride index is RI = C · (mean over the half-waves of b_i³ · F(f_i) / f_i)^0.1.
 
 Only half-waves whose both crossings were seen count: the part of a record before its first
@@ -38,13 +38,13 @@ from ride_comfort_ros.comfort.errors import OptionError, SignalShapeError
 from ride_comfort_ros.constants import CM_PER_M, SPERLING_CONSTANT
 
 DIRECTIONS = ('vertical', 'lateral')
-# Table 3 of the seed: (low-branch coefficient, high-branch numerator)
+# Table 3 of the study: (low-branch coefficient, high-branch numerator)
 _TABLE3 = {'vertical': (0.325, 400.0), 'lateral': (0.8, 650.0)}
 _TABLE3_BREAKS_HZ = (0.5, 5.4, 20.0)
 
 
 def table3_factor(f_hz: ArrayLike, direction: str) -> np.ndarray:
-    """F(f) of the seed's Table 3: 0 below 0.5 Hz, c·f² to 5.4 Hz, n/f² to 20 Hz, then 1."""
+    """F(f) of the study's Table 3: 0 below 0.5 Hz, c·f² to 5.4 Hz, n/f² to 20 Hz, then 1."""
     if direction not in DIRECTIONS:
         raise OptionError(f"Sperling direction must be 'vertical' or 'lateral', got {direction!r}")
     low, high = _TABLE3[direction]

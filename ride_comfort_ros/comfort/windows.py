@@ -14,7 +14,7 @@ memory is bounded by the window. Each family of metrics has its accumulator
   raw y; spectrum method or B filter) and the EN 12299 5-s r.m.s. values (Wd x, Wd y,
   Wb z). A window's Wz is (mean of Wz^10 over the 5-s blocks inside it)^0.1 and its N_MV comes
   from the 95th percentiles of those blocks; both are None while no 5-s block fits.
-- *half-waves* of z (vertical) and y (lateral) for the seed's DAS index, cut at the zero
+- *half-waves* of z (vertical) and y (lateral) for the study's DAS index, cut at the zero
   crossings of the vibration: each axis with its slowly varying mean taken off first (the
   low pass of the gravity remover, :data:`DAS_OFFSET_CUTOFF_HZ`, started as the remover
   starts, in the steady state of the mean of the first 2 s, held back until then), so that z,
@@ -79,7 +79,7 @@ class WindowResult(NamedTuple):
 
     Units: aw, av, mtvv_z m/s²; vdv_z m/s^1.75 (over the window); end_time_s s from the first
     sample of the stream; Sperling indices and N_MV dimensionless (None when not computable).
-    ``sperling_das_vertical`` and ``_lateral`` are the seed's DAS index of the half-waves that
+    ``sperling_das_vertical`` and ``_lateral`` are the study's DAS index of the half-waves that
     lie wholly inside the window (None when none does), ``sperling_bin_vertical`` and
     ``_lateral`` the study's Bin method of the same half-waves.
     ``mtvv_x``, ``mtvv_y``, ``vdv_x``, ``vdv_y`` are None unless the evaluator's ``dose_axes``

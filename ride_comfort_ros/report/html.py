@@ -72,12 +72,12 @@ def evaluation_table(evaluation: ComfortResult) -> str:
         summary.append([f'Sperling Wz {direction}', _number(getattr(sperling, direction), 3),
                         _text(f'ride quality: {quality}; ride comfort: {ride} '
                               f"({sperling.variant})")])
-    if sperling.das is not None:   # the seed's half-wave index, beside the spectral Wz
+    if sperling.das is not None:   # the study's half-wave index, beside the spectral Wz
         for direction in ('vertical', 'lateral'):
             waves = getattr(sperling.das.half_waves, direction)
             summary.append([f'Sperling DAS {direction}',
                             _number(getattr(sperling.das, direction), 3),
-                            _text(f"the seed's half-wave method, {waves} half-waves")])
+                            _text(f"the study's half-wave method, {waves} half-waves")])
     short = ' (record shorter than 5 min: whole record as one period)' \
         if en.short_record else ''
     summary.append(['EN 12299 N_MV', _number(en.n_mv, 3),
