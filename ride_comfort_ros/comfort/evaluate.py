@@ -75,9 +75,12 @@ def _validate_record(accel: ArrayLike, sample_rate_hz: float) -> tuple[np.ndarra
     if data.shape[0] / fs < MIN_DURATION_S:
         raise SignalShapeError(f'record too short: {data.shape[0]} samples = '
                                f'{data.shape[0] / fs:g} s, need at least {MIN_DURATION_S:g} s')
-    bad = np.flatnonzero(~np.all(np.isfinite(data), axis=1))
-    if bad.size:
-        raise SignalShapeError(f'non-finite acceleration at sample {bad[0]}')
+    # One sum finds any NaN or Inf (it stays in the sum); only then, or when finite values
+    # overflow it, is every sample looked at, to name the first bad one.
+    if not np.isfinite(np.sum(data)):
+        bad = np.flatnonzero(~np.all(np.isfinite(data), axis=1))
+        if bad.size:
+            raise SignalShapeError(f'non-finite acceleration at sample {bad[0]}')
     return data, fs
 
 
