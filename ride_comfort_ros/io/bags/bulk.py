@@ -46,7 +46,7 @@ try:  # ISA-L's CRC-32 (the same checksum as zlib's, about 3x as fast), when it 
 except ImportError:  # pragma: no cover - depends on the environment
     _crc32 = zlib.crc32
 
-from ride_comfort_ros.io.bags.codec import _column, _rows_of
+from ride_comfort_ros.io.bags.codec import _column, _fixed_step, _rows_of, _strided
 from ride_comfort_ros.io.bags.common import MAX_RECEIVE_NS
 from ride_comfort_ros.io.bags.layout import _BagLayout
 from ride_comfort_ros.io.bags.recovery import _DECOMPRESSORS, _MCAP_MAGIC
@@ -70,6 +70,7 @@ class MessageBatch:
     offsets: np.ndarray  # int64 (n,)
     lengths: np.ndarray  # int64 (n,)
     intact: np.ndarray | None = None  # bool (n,): False for bytes that are damaged; None: all
+    step: int | None = None  # when known: message i starts at offsets[0] + i * step
 
     @property
     def count(self) -> int:
@@ -104,6 +105,7 @@ class BulkRead:
     batches: Iterator[MessageBatch]
     order: np.ndarray | None
     damage: list[DamageFound] = dataclasses.field(default_factory=list)
+    count: int | None = None  # messages the batches hold together, when known beforehand
 
 
 def bulk_read(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> BulkRead:
@@ -120,8 +122,12 @@ def bulk_read(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> BulkRea
     if not all(file.is_file() for file in layout.files):
         raise BulkReadUnavailableError('a storage file is missing')
     if layout.storage != 'mcap':
-        return BulkRead(_checked(_sqlite_batches(file, topic, rows_per_batch)
-                                 for file in layout.files), None)
+        tables = [_sqlite_table(file, topic) for file in layout.files]
+        count = None if any(table is None for table in tables) \
+            else sum(int(table.timestamps.size) for table in tables)
+        return BulkRead(_checked(_sqlite_batches(file, table, topic, rows_per_batch)
+                                 for file, table in zip(layout.files, tables, strict=True)),
+                        None, count=count)
     plans = [_mcap_plan(file, topic) for file in layout.files]
     orders, count = [], 0
     for plan in plans:
@@ -131,7 +137,7 @@ def bulk_read(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> BulkRea
     needs_order = any(plan.order is not None for plan in plans)
     damage: list[DamageFound] = []
     return BulkRead(_checked(_mcap_batches(plan, damage) for plan in plans),
-                    np.concatenate(orders) if needs_order else None, damage)
+                    np.concatenate(orders) if needs_order else None, damage, count)
 
 
 def _checked(sources) -> Iterator[MessageBatch]:
@@ -164,13 +170,20 @@ def bulk_batches(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> list
 
 # -- sqlite3 ---------------------------------------------------------------------------------
 
-def _sqlite_batches(file: Path, topic: str, rows_per_batch: int) -> Iterator[MessageBatch]:
-    """Batches of ``rows_per_batch`` rows in rosbags' order (``ORDER BY timestamp``; equal
-    timestamps in row order, as its index scan gives them): from the file's pages when they
-    are laid out as expected, else through apsw."""
+def _sqlite_table(file: Path, topic: str):
+    """The rows of ``topic`` from the file's pages in rosbags' order, or None when the pages
+    are not laid out as expected (the file is then read through apsw)."""
     try:
-        rows = _sqlite_rows_from_pages(file, topic)
+        return _sqlite_rows_from_pages(file, topic)
     except SqlitePagesUnavailableError:
+        return None
+
+
+def _sqlite_batches(file: Path, rows, topic: str, rows_per_batch: int) -> Iterator[MessageBatch]:
+    """Batches of ``rows_per_batch`` rows in rosbags' order (``ORDER BY timestamp``; equal
+    timestamps in row order, as its index scan gives them): from the file's pages (``rows``
+    of :func:`_sqlite_table`) when they are laid out as expected, else through apsw."""
+    if rows is None:
         yield from _sqlite_batches_through_apsw(file, topic, rows_per_batch)
         return
     for start in range(0, rows.timestamps.size, rows_per_batch):
@@ -293,12 +306,25 @@ def _mcap_summary(data: np.ndarray) -> tuple[dict[int, str], list[_ChunkIndex]]:
     summary_start = struct.unpack_from('<Q', data, footer + 9)[0]
     if summary_start == 0 or summary_start >= footer:
         raise BulkReadUnavailableError('no summary section')
+    # Parsed from a copy in bytes: struct and slicing on a memory map cost more per call.
+    section = bytes(data[summary_start:footer])
+    try:
+        channels, chunks, end = _summary_records(section)
+    except (struct.error, IndexError):
+        raise BulkReadUnavailableError('the summary section is damaged') from None
+    if end != len(section):
+        raise BulkReadUnavailableError('the summary runs past the footer')
+    return channels, chunks
+
+
+def _summary_records(section: bytes) -> tuple[dict[int, str], list[_ChunkIndex], int]:
+    """Channels and chunk indexes of the summary section's records, and where they end."""
     channels: dict[int, str] = {}
     chunks: list[_ChunkIndex] = []
-    position = summary_start
-    while position < footer:
-        opcode, length = data[position], struct.unpack_from('<Q', data, position + 1)[0]
-        body = _Cursor(data, position + 9)
+    position = 0
+    while position < len(section):
+        opcode, length = section[position], struct.unpack_from('<Q', section, position + 1)[0]
+        body = _Cursor(section, position + 9)
         if opcode == _OP_CHANNEL:
             identifier, _schema = body.take('<HH')
             channels[identifier] = body.string()
@@ -315,9 +341,7 @@ def _mcap_summary(data: np.ndarray) -> tuple[dict[int, str], list[_ChunkIndex]]:
             chunks.append(_ChunkIndex(start_time, end_time, start_offset, offsets, compression,
                                       compressed, uncompressed))
         position += 9 + length
-    if position != footer:
-        raise BulkReadUnavailableError('the summary runs past the footer')
-    return channels, chunks
+    return channels, chunks, position
 
 
 @dataclasses.dataclass
@@ -339,24 +363,28 @@ def _message_index(data: np.ndarray, chunk: _ChunkIndex,
                    channel: int) -> tuple[np.ndarray, np.ndarray]:
     """Record starts (in the chunk's records, file order) and log times of a channel."""
     index_at = chunk.index_offsets[channel]
-    if data[index_at] != _OP_MESSAGE_INDEX \
-            or struct.unpack_from('<H', data, index_at + 9)[0] != channel:
+    head = bytes(data[index_at:index_at + 15])  # bytes: struct on a memory map is slow
+    if len(head) < 15 or head[0] != _OP_MESSAGE_INDEX \
+            or struct.unpack_from('<H', head, 9)[0] != channel:
         raise BulkReadUnavailableError('a message index is not where its chunk index says')
-    record_length = struct.unpack_from('<Q', data, index_at + 1)[0]
-    count_bytes = struct.unpack_from('<I', data, index_at + 11)[0]
+    record_length = struct.unpack_from('<Q', head, 1)[0]
+    count_bytes = struct.unpack_from('<I', head, 11)[0]
     if record_length != 2 + 4 + count_bytes or count_bytes % 16:
         raise BulkReadUnavailableError('a message index is damaged')
-    entries = np.frombuffer(data[index_at + 15:index_at + 15 + count_bytes],
-                            np.dtype([('time', '<u8'), ('offset', '<u8')]))
+    # (time, offset) pairs, copied out of the map: aligned numbers are faster to work on.
+    entries = np.frombuffer(bytes(data[index_at + 15:index_at + 15 + count_bytes]),
+                            '<u8').reshape(-1, 2)
+    times, offsets = entries[:, 0], entries[:, 1]
     # A damaged index would send the reader to wrong places: every entry must point inside
     # the chunk and carry a log time inside the chunk's span.
-    if np.any(entries['offset'] > chunk.uncompressed_size - _MESSAGE_HEAD) \
-            or np.any(entries['time'] < chunk.start_time) \
-            or np.any(entries['time'] > chunk.end_time):
+    if offsets.size and (int(offsets.max()) > chunk.uncompressed_size - _MESSAGE_HEAD
+                         or int(times.min()) < chunk.start_time
+                         or int(times.max()) > chunk.end_time):
         raise BulkReadUnavailableError('a message index does not fit its chunk')
-    by_position = np.argsort(entries['offset'], kind='stable')
-    return (entries['offset'][by_position].astype(np.int64),
-            entries['time'][by_position].astype(np.int64))
+    if not (offsets[1:] >= offsets[:-1]).all():  # as written, nearly always: no sort
+        by_position = np.argsort(offsets, kind='stable')
+        times, offsets = times[by_position], offsets[by_position]
+    return offsets.astype(np.int64), times.astype(np.int64)
 
 
 def _walked_message_index(data: np.ndarray, chunk: _ChunkIndex, channels: list[int]):
@@ -418,12 +446,10 @@ def _mcap_plan(file: Path, topic: str) -> _FilePlan:
 
 def _out_of_order(keys) -> bool:
     """True unless log times rise (ties allowed) through every chunk and across chunks."""
-    last = -1
-    for times, _chunk, _starts in keys:
-        if times[0] < last or np.any(np.diff(times) < 0):
-            return True
-        last = int(times[-1])
-    return False
+    if not keys:
+        return False
+    times = np.concatenate([k[0] for k in keys])
+    return not bool((times[1:] >= times[:-1]).all())
 
 
 def _plain_records_at(chunk: _ChunkIndex) -> int:
@@ -506,6 +532,30 @@ def _records_match_index(records: np.ndarray, starts: np.ndarray, times: np.ndar
     return matches, np.where(matches, record_lengths, 0)
 
 
+def _fixed_step_records(records: np.ndarray, starts: np.ndarray, times: np.ndarray,
+                        channel: int) -> tuple[int, int] | None:
+    """``(step, record length)`` for the usual chunk, where :func:`_records_match_index`
+    would find every record matching, all of one length and at a fixed step -- checked on
+    strided views of the records (no gather, a handful of whole-chunk comparisons); None for
+    any other chunk, which the general check then takes."""
+    step = _fixed_step(starts)
+    count = starts.size
+    if step is None or (count > 1 and step < _MESSAGE_HEAD):
+        return None
+    first, last = int(starts[0]), int(starts[-1])
+    if first < 0 or last + _MESSAGE_HEAD > records.size:
+        return None
+    records = records.view(np.ndarray)
+    length = int(records[first + 1:first + 9].view('<u8')[0])
+    if length < 22 or last + 9 + length > records.size \
+            or not (_strided(records, 'u1', first, count, step) == _OP_MESSAGE).all() \
+            or not (_strided(records, '<u8', first + 1, count, step) == length).all() \
+            or not (_strided(records, '<u2', first + 9, count, step) == channel).all() \
+            or not (_strided(records, '<i8', first + 15, count, step) == times).all():
+        return None
+    return step, length
+
+
 def _followed_by_a_record(records: np.ndarray, starts: np.ndarray, lengths: np.ndarray,
                          heads_match: np.ndarray, channel_ids: np.ndarray) -> np.ndarray:
     """Per message record: does the chunk end where it ends, or another valid record begin?
@@ -566,12 +616,17 @@ def _mcap_batches(plan: _FilePlan, damage: list[DamageFound]) -> Iterator[Messag
                     yield _damaged_batch(times)
                 continue
             for channel, starts, times in chunk_plan.channels:
-                intact, lengths = _records_match_index(records, starts, times, channel)
+                fixed = _fixed_step_records(records, starts, times, channel)
+                if fixed is not None:  # every record matches: one length, a fixed step
+                    intact, lengths = np.ones(starts.size, bool), np.full(starts.size, fixed[1])
+                else:
+                    intact, lengths = _records_match_index(records, starts, times, channel)
                 if not has_crc:
                     intact = intact & _followed_by_a_record(records, starts, lengths, intact,
                                                             plan.channel_ids)
                 if intact.all():
-                    yield MessageBatch(times, records, starts + _MESSAGE_HEAD, lengths - 22)
+                    yield MessageBatch(times, records, starts + _MESSAGE_HEAD, lengths - 22,
+                                       step=None if fixed is None else fixed[0])
                     continue
                 reason = f'{where}: message records do not match the index' if has_crc else \
                     f'{where}: message records damaged (no CRC: checked against the index)'

@@ -175,7 +175,7 @@ def decode_imu_cdr(raw_messages: Sequence[bytes]) -> DecodedImu:
         One row per message, in the order given.
     """
     count = len(raw_messages)
-    decoded = _EmptyDecoded(count)
+    decoded = ImuDecodeTarget(count)
     lengths = np.fromiter(map(len, raw_messages), np.int64, count)
     leftovers: list[int] = []
     sizes = np.unique(lengths)
@@ -195,10 +195,11 @@ def decode_imu_buffer(buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarr
     """Decode Imu messages that lie in one byte buffer, without a bytes object per message.
 
     Message ``i`` is ``buffer[offsets[i]:offsets[i] + lengths[i]]``. Messages of one length
-    are decoded together as the rows of an (n, length) array: a strided view of ``buffer``
-    when they follow each other at a fixed step (the usual case: a storage file or chunk of
-    one topic), else a gathered copy. What the bulk decoder cannot take goes one by one
-    through the rosbags deserializer, which gives the same numbers for what both decode.
+    at a fixed step (the usual case: a storage file or chunk of one topic) are decoded field
+    by field from strided views of ``buffer``; otherwise the messages of one length are
+    decoded together as the rows of an (n, length) array, a strided view or a gathered copy.
+    What the bulk decoders cannot take goes one by one through the rosbags deserializer,
+    which gives the same numbers for what both decode.
 
     Parameters
     ----------
@@ -214,32 +215,40 @@ def decode_imu_buffer(buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarr
     DecodedImu
         One row per message, in the order given.
     """
-    count = offsets.size
-    decoded = _EmptyDecoded(count)
-    leftovers: list[int] = []
-    one_size = count > 0 and bool((lengths == lengths[0]).all())  # the usual case: no sort
-    for size in (lengths[:1] if one_size else np.unique(lengths)):
-        rows = np.arange(count) if one_size else np.flatnonzero(lengths == size)
-        block = _rows_of(buffer, offsets if one_size else offsets[rows], int(size))
-        leftovers.extend(_decode_same_size(block, rows, int(size), decoded))
-    for row in sorted(leftovers):
-        start = int(offsets[row])
-        raw = fallback(row) if fallback is not None \
-            else buffer[start:start + int(lengths[row])].tobytes()
-        _decode_one_slowly(raw, row, decoded)
+    decoded = ImuDecodeTarget(offsets.size, filled=False)  # decode() fills what it must
+    decoded.decode(buffer, offsets, lengths, fallback=fallback)
     return decoded.finish()
 
 
-class _EmptyDecoded:
-    """Arrays being filled by the decoders, with the frame names seen so far."""
+class ImuDecodeTarget:
+    """Arrays that decoded Imu messages are written into, batch after batch, with the frame
+    names seen so far (numbered in the order the decoders meet them).
 
-    def __init__(self, count: int):
-        self.stamp_ns = np.zeros(count, np.int64)
-        self.accel = np.full((count, 3), np.nan)
-        self.gyro = np.full((count, 3), np.nan)
-        self.frame_index = np.full(count, -1, np.intp)
-        self.decodable = np.zeros(count, bool)
+    Decoding every batch of a topic into one target of the topic's size leaves nothing to
+    concatenate afterwards. Rows that no decoder fills keep the marks of a message that is
+    not decodable: stamp 0, NaN vectors, frame index -1.
+    """
+
+    def __init__(self, count: int, *, filled: bool = True):
+        self.stamp_ns = np.empty(count, np.int64)
+        self.accel = np.empty((count, 3))
+        self.gyro = np.empty((count, 3))
+        self.frame_index = np.empty(count, np.intp)
+        self.decodable = np.empty(count, bool)
         self.frames: dict[str, int] = {}
+        if filled:
+            self.fill(slice(None))
+
+    def fill(self, rows) -> None:
+        """Mark ``rows`` (a slice or indexes) as not decodable. A target made with
+        ``filled=False`` leaves this to :meth:`decode` (a batch that the fixed-layout decoder
+        writes whole needs none: a pass over the arrays saved), and to the caller for rows
+        that no batch decodes."""
+        self.stamp_ns[rows] = 0
+        self.accel[rows] = np.nan
+        self.gyro[rows] = np.nan
+        self.frame_index[rows] = -1
+        self.decodable[rows] = False
 
     def frame_number(self, name: str) -> int:
         return self.frames.setdefault(name, len(self.frames))
@@ -247,6 +256,125 @@ class _EmptyDecoded:
     def finish(self) -> DecodedImu:
         return DecodedImu(self.stamp_ns, self.accel, self.gyro, self.frame_index,
                           tuple(self.frames), self.decodable)
+
+    def decode(self, buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, *,
+               first_row: int = 0, rows: np.ndarray | None = None, step: int | None = None,
+               fallback=None) -> None:
+        """Decode the messages of :func:`decode_imu_buffer` into the rows ``rows`` (one per
+        message), or ``first_row``, ``first_row + 1``, ... when ``rows`` is None. ``step``:
+        the offsets are known to be ``offsets[0] + i * step`` (not checked again)."""
+        count = offsets.size
+        if count == 0:
+            return
+        one_size = bool((lengths == lengths[0]).all())  # the usual case: no sort
+        if one_size and rows is None and _decode_fixed_layout(
+                buffer, offsets, int(lengths[0]), self, first_row, step):
+            return
+        targets = np.arange(first_row, first_row + count) if rows is None else rows
+        self.fill(targets if rows is not None else slice(first_row, first_row + count))
+        leftovers: list[int] = []
+        for size in (lengths[:1] if one_size else np.unique(lengths)):
+            local = np.arange(count) if one_size else np.flatnonzero(lengths == size)
+            block = _rows_of(buffer, offsets if one_size else offsets[local], int(size))
+            leftovers.extend(_decode_same_size(block, targets[local], int(size), self))
+        if not leftovers:
+            return
+        local_of = {target: i for i, target in enumerate(targets.tolist())}
+        for row in sorted(leftovers):
+            i = local_of[row]
+            start = int(offsets[i])
+            raw = fallback(i) if fallback is not None \
+                else buffer[start:start + int(lengths[i])].tobytes()
+            _decode_one_slowly(raw, row, self)
+
+
+def _fixed_step(offsets: np.ndarray) -> int | None:
+    """The step between consecutive offsets when it is one positive number (0 for a single
+    offset), else None."""
+    if offsets.size == 1:
+        return 0
+    step = int(offsets[1] - offsets[0])
+    if step <= 0 or int(offsets[-1] - offsets[0]) != step * (offsets.size - 1):
+        return None
+    return step if bool((np.diff(offsets) == step).all()) else None
+
+
+def _strided(buffer: np.ndarray, dtype, start: int, count: int, step: int,
+             columns: int = 0) -> np.ndarray:
+    """``count`` values of ``dtype`` at bytes ``start``, ``start + step``, ... of a 1-D uint8
+    buffer (``columns`` > 0: that many consecutive values a row, an (n, columns) view)."""
+    dtype = np.dtype(dtype)
+    if columns:
+        return np.ndarray((count, columns), dtype, buffer, start, (step, dtype.itemsize))
+    return np.ndarray((count,), dtype, buffer, start, (step,))
+
+
+_NATIVE_F8 = np.dtype('<f8') == np.dtype(np.float64)  # a little-endian host: bytes as they are
+_VECTOR_BYTES = np.dtype((np.void, 24))  # one Vector3: x, y, z
+
+
+def _decode_fixed_layout(buffer: np.ndarray, offsets: np.ndarray, size: int,
+                         out: ImuDecodeTarget, first_row: int, step: int | None) -> bool:
+    """The usual batch decoded field by field from strided views, without a copy of the
+    messages: little-endian messages of one size at a fixed step, all with the first one's
+    frame_id (length field, characters and NUL). The numbers and checks are those of
+    :func:`_decode_uniform` (bytes compared as words); False, nothing written, for any other
+    batch."""
+    count = offsets.size
+    doubles_at = size - _IMU_DOUBLES_BYTES
+    if doubles_at < _FRAME_START or (doubles_at - 4) % 8 or not isinstance(buffer, np.ndarray) \
+            or buffer.ndim != 1 or buffer.strides != (1,) or buffer.dtype != np.uint8:
+        return False
+    step = _fixed_step(offsets) if step is None or count == 1 else step
+    start = int(offsets[0])
+    if step is None or (count > 1 and step < size) or start < 0 \
+            or start + step * (count - 1) + size > buffer.size:
+        return False
+    buffer = buffer.view(np.ndarray)  # a memory map's own slicing is slow per call
+    first = buffer[start:start + size]
+    string_length = int(first[12:16].view('<u4')[0])
+    frame_end = _FRAME_START + string_length  # one past the NUL
+    if first[0] != 0 or first[1] != 1 or string_length < 1 \
+            or 4 + _align8(12 + string_length) != doubles_at or first[frame_end - 1] != 0:
+        return False
+    if count > 1 and not ((_strided(buffer, '<u2', start, count, step) == 0x0100).all()
+                          and _bytes_equal_first(buffer, start, count, step, 12, frame_end)):
+        return False  # not all CDR_LE (bytes 0, 1), or another frame_id somewhere
+    target = slice(first_row, first_row + count)
+    stamps = out.stamp_ns[target]
+    np.multiply(_strided(buffer, '<i4', start + 4, count, step), NS_PER_S, out=stamps,
+                dtype=np.int64)
+    stamps += _strided(buffer, '<u4', start + 8, count, step)
+    for destination, field in ((out.gyro, _GYRO), (out.accel, _ACCEL)):
+        at = start + doubles_at + 8 * field.start
+        if _NATIVE_F8:  # the 24 bytes of a row copied as one item: about twice as fast
+            destination.view(_VECTOR_BYTES).reshape(-1)[target] = _strided(
+                buffer, _VECTOR_BYTES, at, count, step)
+        else:  # pragma: no cover - big-endian hosts
+            destination[target] = _strided(buffer, '<f8', at, count, step, columns=3)
+    out.frame_index[target] = out.frame_number(_frame_text(first[_FRAME_START:frame_end - 1]))
+    out.decodable[target] = True
+    return True
+
+
+def _bytes_equal_first(buffer: np.ndarray, start: int, count: int, step: int, begin: int,
+                       end: int) -> bool:
+    """Are bytes ``begin:end`` of every row (rows ``step`` bytes apart from ``start``) those
+    of the first row? Compared as 8-byte words, the last one overlapping the one before, or
+    masked when the span is shorter than a word; the row must hold 8 bytes from ``begin``."""
+    span = end - begin
+    if span < 8:
+        words = _strided(buffer, '<u8', start + begin, count, step)
+        mask = np.uint64((1 << (8 * span)) - 1)
+        return bool(((words & mask) == (words[0] & mask)).all())
+    places = list(range(begin, end - 8 + 1, 8))
+    if places[-1] != end - 8:
+        places.append(end - 8)
+    for place in places:
+        words = _strided(buffer, '<u8', start + place, count, step)
+        if not (words == words[0]).all():
+            return False
+    return True
 
 
 def _rows_of(buffer: np.ndarray, starts: np.ndarray, size: int) -> np.ndarray:
@@ -271,7 +399,7 @@ def _rows_of(buffer: np.ndarray, starts: np.ndarray, size: int) -> np.ndarray:
     return windows[starts]
 
 
-def _decode_same_size(block: np.ndarray, rows: np.ndarray, size: int, out: _EmptyDecoded):
+def _decode_same_size(block: np.ndarray, rows: np.ndarray, size: int, out: ImuDecodeTarget):
     """Bulk-decode the messages ``rows`` (rows of ``block``, all ``size`` bytes long) of
     either byte order; return the row numbers it cannot decode."""
     doubles_at = size - _IMU_DOUBLES_BYTES
@@ -290,7 +418,7 @@ def _decode_same_size(block: np.ndarray, rows: np.ndarray, size: int, out: _Empt
 
 
 def _decode_one_order(block: np.ndarray, rows: np.ndarray, size: int, order: str,
-                      out: _EmptyDecoded) -> list[int]:
+                      out: ImuDecodeTarget) -> list[int]:
     if _decode_uniform(block, rows, size, order, out):
         return []
     doubles_at = size - _IMU_DOUBLES_BYTES
@@ -325,7 +453,7 @@ def _decode_one_order(block: np.ndarray, rows: np.ndarray, size: int, order: str
 
 
 def _decode_uniform(block: np.ndarray, rows: np.ndarray, size: int, order: str,
-                    out: _EmptyDecoded) -> bool:
+                    out: ImuDecodeTarget) -> bool:
     """The usual block, decoded with fewer passes over it: every row carries the first row's
     frame_id (length field, characters, NUL), and that row has the layout. The numbers are
     those of the general path of :func:`_decode_one_order`; False (nothing written) for any
@@ -365,7 +493,7 @@ def _frame_text(characters: np.ndarray) -> str:
     return characters.tobytes().decode('utf-8', 'replace')
 
 
-def _decode_one_slowly(raw: bytes, row: int, out: _EmptyDecoded) -> None:
+def _decode_one_slowly(raw: bytes, row: int, out: ImuDecodeTarget) -> None:
     from rosbags.serde import SerdeError
 
     try:

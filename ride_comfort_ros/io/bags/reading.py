@@ -27,8 +27,8 @@ import numpy as np
 from ride_comfort_ros.io.bags.bulk import BulkReadUnavailableError, MessageBatch, bulk_read
 from ride_comfort_ros.io.bags.codec import (
     DecodedImu,
+    ImuDecodeTarget,
     _decode_float64,
-    decode_imu_buffer,
     decode_imu_cdr,
 )
 from ride_comfort_ros.io.bags.common import FLOAT64_TYPE, IMU_TYPE, NS_PER_S
@@ -83,22 +83,32 @@ class _RawImu:
 def _read_decoded_imu(layout: _BagLayout, topic: str, status: _StreamStatus,
                       progress: ProgressCallback | None, expected: int | None) -> _RawImu:
     """The topic's messages decoded: in bulk from an intact bag, else message by message."""
-    receive_parts, decoded_parts, intact_parts = [], [], []
+    receive_parts, intact_parts = [], []
     done = 0
     try:
         bulk = bulk_read(layout, topic, rows_per_batch=READ_BATCH)
+        # One target for the whole topic when its size is known: nothing to join afterwards.
+        whole = None if bulk.count is None else ImuDecodeTarget(bulk.count, filled=False)
+        decoded_parts = []
         for batch in bulk.batches:  # each decoded before the next reuses its buffer
+            if whole is None:
+                decoded_parts.append(_decoded_intact(batch))
+            elif done + batch.count > whole.stamp_ns.size:
+                raise BulkReadUnavailableError('more messages than the index counts')
+            else:
+                _decode_intact_into(batch, whole, done)
             receive_parts.append(batch.receive_ns)
-            decoded_parts.append(_decoded_intact(batch))
             intact_parts.append(np.ones(batch.count, bool) if batch.intact is None
                                 else batch.intact)
             done += batch.count
             if progress is not None:
                 progress(done, expected)
+        if whole is not None and done != whole.stamp_ns.size:
+            raise BulkReadUnavailableError('fewer messages than the index counts')
     except BulkReadUnavailableError:
         return _read_decoded_imu_one_by_one(layout, topic, status, progress, expected)
     receive = np.concatenate(receive_parts) if receive_parts else np.zeros(0, np.int64)
-    decoded = _concatenate_decoded(decoded_parts)
+    decoded = _concatenate_decoded(decoded_parts) if whole is None else whole.finish()
     damaged = ~np.concatenate(intact_parts) if intact_parts else np.zeros(0, bool)
     if bulk.order is not None:
         receive, decoded = receive[bulk.order], _reordered(decoded, bulk.order)
@@ -106,23 +116,23 @@ def _read_decoded_imu(layout: _BagLayout, topic: str, status: _StreamStatus,
     return _RawImu(receive, decoded, done, damaged, _relative_spans(bulk.damage, receive))
 
 
+def _decode_intact_into(batch: MessageBatch, target: ImuDecodeTarget, first_row: int) -> None:
+    """:func:`_decoded_intact`, written into ``target`` from ``first_row`` on."""
+    if batch.intact is None:
+        target.decode(batch.buffer, batch.offsets, batch.lengths, first_row=first_row,
+                      step=batch.step)
+        return
+    target.fill(slice(first_row, first_row + batch.count))  # damaged rows: not decodable
+    keep = np.flatnonzero(batch.intact)
+    target.decode(batch.buffer, batch.offsets[keep], batch.lengths[keep],
+                  rows=first_row + keep)
+
+
 def _decoded_intact(batch: MessageBatch) -> DecodedImu:
     """A batch decoded; messages with damaged bytes are not decoded and not decodable."""
-    if batch.intact is None:
-        return decode_imu_buffer(batch.buffer, batch.offsets, batch.lengths)
-    keep = np.flatnonzero(batch.intact)
-    part = decode_imu_buffer(batch.buffer, batch.offsets[keep], batch.lengths[keep])
-    return DecodedImu(_spread(part.stamp_ns, keep, batch.count, 0),
-                      _spread(part.accel, keep, batch.count, np.nan),
-                      _spread(part.gyro, keep, batch.count, np.nan),
-                      _spread(part.frame_index, keep, batch.count, -1), part.frame_names,
-                      _spread(part.decodable, keep, batch.count, False))
-
-
-def _spread(values: np.ndarray, rows: np.ndarray, count: int, fill) -> np.ndarray:
-    out = np.full((count, *values.shape[1:]), fill, values.dtype)
-    out[rows] = values
-    return out
+    target = ImuDecodeTarget(batch.count)
+    _decode_intact_into(batch, target, 0)
+    return target.finish()
 
 
 def _relative_spans(damage, receive: np.ndarray) -> tuple[DamagedSpan, ...]:
