@@ -253,28 +253,9 @@ class ImuDecodeTarget:
     def frame_number(self, name: str) -> int:
         return self.frames.setdefault(name, len(self.frames))
 
-    def reserve(self, count: int) -> None:
-        """Room for at least ``count`` rows (the rows held are kept; the arrays grow by at
-        least half, so a topic found larger than announced costs few copies)."""
-        held = self.stamp_ns.size
-        if count <= held:
-            return
-        size = max(count, held + held // 2)
-
-        def grown(array: np.ndarray) -> np.ndarray:
-            larger = np.empty((size, *array.shape[1:]), array.dtype)
-            larger[:held] = array
-            return larger
-
-        self.stamp_ns, self.accel, self.gyro, self.frame_index, self.decodable = (
-            grown(self.stamp_ns), grown(self.accel), grown(self.gyro), grown(self.frame_index),
-            grown(self.decodable))
-
-    def finish(self, count: int | None = None) -> DecodedImu:
-        """The decoded rows (the first ``count``, default: all)."""
-        rows = slice(None) if count is None or count == self.stamp_ns.size else slice(count)
-        return DecodedImu(self.stamp_ns[rows], self.accel[rows], self.gyro[rows],
-                          self.frame_index[rows], tuple(self.frames), self.decodable[rows])
+    def finish(self) -> DecodedImu:
+        return DecodedImu(self.stamp_ns, self.accel, self.gyro, self.frame_index,
+                          tuple(self.frames), self.decodable)
 
     def decode(self, buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, *,
                first_row: int = 0, rows: np.ndarray | None = None, step: int | None = None,
@@ -286,27 +267,16 @@ class ImuDecodeTarget:
         if count == 0:
             return
         one_size = bool((lengths == lengths[0]).all())  # the usual case: no sort
-        block = None
-        if one_size:
-            size = int(lengths[0])
-            step = _fixed_step(offsets) if step is None else step
-            if step is None:  # scattered (the cells of SQLite pages): gathered as a block
-                block = _rows_of(buffer, offsets, size)
-            if rows is None and (
-                    _decode_fixed_layout(buffer, offsets, size, self, first_row, step)
-                    if block is None else  # the block's rows lie one after the other
-                    _decode_fixed_layout(block.reshape(-1), np.zeros(1, np.int64), size, self,
-                                         first_row, size, count=count)):
-                return
+        if one_size and rows is None and _decode_fixed_layout(
+                buffer, offsets, int(lengths[0]), self, first_row, step):
+            return
         targets = np.arange(first_row, first_row + count) if rows is None else rows
         self.fill(targets if rows is not None else slice(first_row, first_row + count))
         leftovers: list[int] = []
         for size in (lengths[:1] if one_size else np.unique(lengths)):
             local = np.arange(count) if one_size else np.flatnonzero(lengths == size)
-            if block is None:
-                block = _rows_of(buffer, offsets if one_size else offsets[local], int(size))
+            block = _rows_of(buffer, offsets if one_size else offsets[local], int(size))
             leftovers.extend(_decode_same_size(block, targets[local], int(size), self))
-            block = None
         if not leftovers:
             return
         local_of = {target: i for i, target in enumerate(targets.tolist())}
@@ -344,20 +314,18 @@ _VECTOR_BYTES = np.dtype((np.void, 24))  # one Vector3: x, y, z
 
 
 def _decode_fixed_layout(buffer: np.ndarray, offsets: np.ndarray, size: int,
-                         out: ImuDecodeTarget, first_row: int, step: int | None,
-                         count: int | None = None) -> bool:
+                         out: ImuDecodeTarget, first_row: int, step: int | None) -> bool:
     """The usual batch decoded field by field from strided views, without a copy of the
     messages: little-endian messages of one size at a fixed step, all with the first one's
     frame_id (length field, characters and NUL). The numbers and checks are those of
     :func:`_decode_uniform` (bytes compared as words); False, nothing written, for any other
-    batch. ``count``: the number of messages when ``offsets`` holds only the first offset
-    (its rows then known to be ``step`` apart)."""
-    count = offsets.size if count is None else count
+    batch."""
+    count = offsets.size
     doubles_at = size - _IMU_DOUBLES_BYTES
     if doubles_at < _FRAME_START or (doubles_at - 4) % 8 or not isinstance(buffer, np.ndarray) \
             or buffer.ndim != 1 or buffer.strides != (1,) or buffer.dtype != np.uint8:
         return False
-    step = 0 if count == 1 else _fixed_step(offsets) if step is None else step
+    step = _fixed_step(offsets) if step is None or count == 1 else step
     start = int(offsets[0])
     if step is None or (count > 1 and step < size) or start < 0 \
             or start + step * (count - 1) + size > buffer.size:
