@@ -267,16 +267,27 @@ class ImuDecodeTarget:
         if count == 0:
             return
         one_size = bool((lengths == lengths[0]).all())  # the usual case: no sort
-        if one_size and rows is None and _decode_fixed_layout(
-                buffer, offsets, int(lengths[0]), self, first_row, step):
-            return
+        block = None
+        if one_size:
+            size = int(lengths[0])
+            step = _fixed_step(offsets) if step is None else step
+            if step is None:  # scattered (the cells of SQLite pages): gathered as a block
+                block = _rows_of(buffer, offsets, size)
+            if rows is None and (
+                    _decode_fixed_layout(buffer, offsets, size, self, first_row, step)
+                    if block is None else  # the block's rows lie one after the other
+                    _decode_fixed_layout(block.reshape(-1), np.zeros(1, np.int64), size, self,
+                                         first_row, size, count=count)):
+                return
         targets = np.arange(first_row, first_row + count) if rows is None else rows
         self.fill(targets if rows is not None else slice(first_row, first_row + count))
         leftovers: list[int] = []
         for size in (lengths[:1] if one_size else np.unique(lengths)):
             local = np.arange(count) if one_size else np.flatnonzero(lengths == size)
-            block = _rows_of(buffer, offsets if one_size else offsets[local], int(size))
+            if block is None:
+                block = _rows_of(buffer, offsets if one_size else offsets[local], int(size))
             leftovers.extend(_decode_same_size(block, targets[local], int(size), self))
+            block = None
         if not leftovers:
             return
         local_of = {target: i for i, target in enumerate(targets.tolist())}
@@ -314,18 +325,20 @@ _VECTOR_BYTES = np.dtype((np.void, 24))  # one Vector3: x, y, z
 
 
 def _decode_fixed_layout(buffer: np.ndarray, offsets: np.ndarray, size: int,
-                         out: ImuDecodeTarget, first_row: int, step: int | None) -> bool:
+                         out: ImuDecodeTarget, first_row: int, step: int | None,
+                         count: int | None = None) -> bool:
     """The usual batch decoded field by field from strided views, without a copy of the
     messages: little-endian messages of one size at a fixed step, all with the first one's
     frame_id (length field, characters and NUL). The numbers and checks are those of
     :func:`_decode_uniform` (bytes compared as words); False, nothing written, for any other
-    batch."""
-    count = offsets.size
+    batch. ``count``: the number of messages when ``offsets`` holds only the first offset
+    (its rows then known to be ``step`` apart)."""
+    count = offsets.size if count is None else count
     doubles_at = size - _IMU_DOUBLES_BYTES
     if doubles_at < _FRAME_START or (doubles_at - 4) % 8 or not isinstance(buffer, np.ndarray) \
             or buffer.ndim != 1 or buffer.strides != (1,) or buffer.dtype != np.uint8:
         return False
-    step = _fixed_step(offsets) if step is None or count == 1 else step
+    step = 0 if count == 1 else _fixed_step(offsets) if step is None else step
     start = int(offsets[0])
     if step is None or (count > 1 and step < size) or start < 0 \
             or start + step * (count - 1) + size > buffer.size:
