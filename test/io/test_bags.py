@@ -318,7 +318,10 @@ def test_progress_is_reported_per_batch_up_to_the_total(long_bags):
     made, _ = long_bags
     calls = []
     bags.read_imu_bag(made['sqlite3'], progress=lambda done, total: calls.append((done, total)))
-    assert calls == [(10_000, 12_000), (12_000, 12_000)]  # batches of READ_BATCH = 10000
+    # A call per batch (sqlite3: one per block of pages read), rising to the total.
+    done = [call[0] for call in calls]
+    assert len(calls) >= 2 and done == sorted(set(done)) and done[-1] == 12_000
+    assert {call[1] for call in calls} == {12_000}
 
 
 # --- damaged bags ---------------------------------------------------------------------------

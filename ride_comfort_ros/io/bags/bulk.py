@@ -53,6 +53,7 @@ from ride_comfort_ros.io.bags.recovery import _DECOMPRESSORS, _MCAP_MAGIC
 from ride_comfort_ros.io.bags.sqlite_pages import (
     SqlitePagesUnavailableError,
     read_messages_table,
+    read_table_blocks,
 )
 
 
@@ -122,12 +123,9 @@ def bulk_read(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> BulkRea
     if not all(file.is_file() for file in layout.files):
         raise BulkReadUnavailableError('a storage file is missing')
     if layout.storage != 'mcap':
-        tables = [_sqlite_table(file, topic) for file in layout.files]
-        count = None if any(table is None for table in tables) \
-            else sum(int(table.timestamps.size) for table in tables)
-        return BulkRead(_checked(_sqlite_batches(file, table, topic, rows_per_batch)
-                                 for file, table in zip(layout.files, tables, strict=True)),
-                        None, count=count)
+        bulk = BulkRead(iter(()), None)
+        bulk.batches = _checked([_sqlite_batches(layout.files, topic, rows_per_batch, bulk)])
+        return bulk
     plans = [_mcap_plan(file, topic) for file in layout.files]
     orders, count = [], 0
     for plan in plans:
@@ -170,29 +168,64 @@ def bulk_batches(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> list
 
 # -- sqlite3 ---------------------------------------------------------------------------------
 
-def _sqlite_table(file: Path, topic: str):
-    """The rows of ``topic`` from the file's pages in rosbags' order, or None when the pages
-    are not laid out as expected (the file is then read through apsw)."""
+def _sqlite_batches(files, topic: str, rows_per_batch: int,
+                    bulk: BulkRead) -> Iterator[MessageBatch]:
+    """The batches of every storage file, one after the other; when those of a file came in
+    rowid order and its timestamps do not rise throughout, ``bulk.order`` is set (once all
+    are given) to what puts them in rosbags' order."""
+    orders, count, needs_order = [], 0, False
+    for file in files:
+        order, found = yield from _sqlite_file_batches(file, topic, rows_per_batch)
+        orders.append(count + (np.arange(found) if order is None else order))
+        needs_order |= order is not None
+        count += found
+    if needs_order:
+        bulk.order = np.concatenate(orders)
+
+
+def _sqlite_file_batches(file: Path, topic: str, rows_per_batch: int):
+    """Batches of one file in rosbags' order (``ORDER BY timestamp``; equal timestamps in row
+    order, as its index scan gives them), or in rowid order with the stable sort that gives
+    rosbags' order returned: ``(order or None, messages)``.
+
+    The pages are read block by block (:func:`read_table_blocks`) when the table's leaves
+    lie in file order, else all at once from a memory map (:func:`read_messages_table`),
+    else the rows come through apsw. A block found not as expected after others were given
+    ends the bulk read (:class:`BulkReadUnavailableError`)."""
+    given = 0
+    stamps = []
     try:
-        return _sqlite_rows_from_pages(file, topic)
+        root, columns, ids = _sqlite_messages_table(file, topic)
+        for rows in read_table_blocks(file, root, columns, ids):
+            if rows.timestamps.size:
+                stamps.append(rows.timestamps)
+                given += rows.timestamps.size
+                yield MessageBatch(rows.timestamps, rows.data, rows.offsets, rows.lengths)
     except SqlitePagesUnavailableError:
-        return None
-
-
-def _sqlite_batches(file: Path, rows, topic: str, rows_per_batch: int) -> Iterator[MessageBatch]:
-    """Batches of ``rows_per_batch`` rows in rosbags' order (``ORDER BY timestamp``; equal
-    timestamps in row order, as its index scan gives them): from the file's pages (``rows``
-    of :func:`_sqlite_table`) when they are laid out as expected, else through apsw."""
-    if rows is None:
-        yield from _sqlite_batches_through_apsw(file, topic, rows_per_batch)
-        return
+        if given:
+            raise BulkReadUnavailableError('a block of pages is not as expected') from None
+    else:
+        times = np.concatenate(stamps) if stamps else np.zeros(0, np.int64)
+        if np.all(times[1:] >= times[:-1]):  # in order already: what the stable sort keeps
+            return None, given
+        return np.argsort(times, kind='stable'), given
+    try:
+        rows = _sqlite_rows_from_pages(file, topic)
+    except SqlitePagesUnavailableError:
+        found = 0
+        for batch in _sqlite_batches_through_apsw(file, topic, rows_per_batch):
+            found += batch.count
+            yield batch
+        return None, found
     for start in range(0, rows.timestamps.size, rows_per_batch):
         part = slice(start, start + rows_per_batch)
         yield MessageBatch(rows.timestamps[part], rows.data, rows.offsets[part],
                            rows.lengths[part])
+    return None, int(rows.timestamps.size)
 
 
-def _sqlite_rows_from_pages(file: Path, topic: str):
+def _sqlite_messages_table(file: Path, topic: str) -> tuple[int, list[str], list[int]]:
+    """The messages table's root page and columns, and the ids of ``topic`` (through apsw)."""
     import apsw
 
     try:
@@ -211,7 +244,13 @@ def _sqlite_rows_from_pages(file: Path, topic: str):
         connection.close()
     if len(roots) != 1:
         raise SqlitePagesUnavailableError('no messages table')
-    table = read_messages_table(file, int(roots[0][0]), columns)
+    return int(roots[0][0]), columns, ids
+
+
+def _sqlite_rows_from_pages(file: Path, topic: str):
+    """The rows of ``topic`` from the file's memory-mapped pages in rosbags' order."""
+    root, columns, ids = _sqlite_messages_table(file, topic)
+    table = read_messages_table(file, root, columns)
     of_topic = np.isin(table.topic_ids, ids)
     every_row = bool(of_topic.all())
     wanted = None if every_row else np.flatnonzero(of_topic)

@@ -253,9 +253,28 @@ class ImuDecodeTarget:
     def frame_number(self, name: str) -> int:
         return self.frames.setdefault(name, len(self.frames))
 
-    def finish(self) -> DecodedImu:
-        return DecodedImu(self.stamp_ns, self.accel, self.gyro, self.frame_index,
-                          tuple(self.frames), self.decodable)
+    def reserve(self, count: int) -> None:
+        """Room for at least ``count`` rows (the rows held are kept; the arrays grow by at
+        least half, so a topic found larger than announced costs few copies)."""
+        held = self.stamp_ns.size
+        if count <= held:
+            return
+        size = max(count, held + held // 2)
+
+        def grown(array: np.ndarray) -> np.ndarray:
+            larger = np.empty((size, *array.shape[1:]), array.dtype)
+            larger[:held] = array
+            return larger
+
+        self.stamp_ns, self.accel, self.gyro, self.frame_index, self.decodable = (
+            grown(self.stamp_ns), grown(self.accel), grown(self.gyro), grown(self.frame_index),
+            grown(self.decodable))
+
+    def finish(self, count: int | None = None) -> DecodedImu:
+        """The decoded rows (the first ``count``, default: all)."""
+        rows = slice(None) if count is None or count == self.stamp_ns.size else slice(count)
+        return DecodedImu(self.stamp_ns[rows], self.accel[rows], self.gyro[rows],
+                          self.frame_index[rows], tuple(self.frames), self.decodable[rows])
 
     def decode(self, buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, *,
                first_row: int = 0, rows: np.ndarray | None = None, step: int | None = None,

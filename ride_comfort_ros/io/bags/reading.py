@@ -87,33 +87,34 @@ def _read_decoded_imu(layout: _BagLayout, topic: str, status: _StreamStatus,
     done = 0
     try:
         bulk = bulk_read(layout, topic, rows_per_batch=READ_BATCH)
-        # One target for the whole topic when its size is known: nothing to join afterwards.
-        whole = None if bulk.count is None else ImuDecodeTarget(bulk.count, filled=False)
-        decoded_parts = []
+        # One target for the whole topic, nothing to join afterwards: sized by the index,
+        # else by metadata.yaml (no more than the files can hold), grown when too small.
+        whole = ImuDecodeTarget(bulk.count if bulk.count is not None
+                                else min(expected or 0, _most_imu_messages(layout)),
+                                filled=False)
         for batch in bulk.batches:  # each decoded before the next reuses its buffer
-            if whole is None:
-                decoded_parts.append(_decoded_intact(batch))
-            elif done + batch.count > whole.stamp_ns.size:
-                raise BulkReadUnavailableError('more messages than the index counts')
-            else:
-                _decode_intact_into(batch, whole, done)
+            whole.reserve(done + batch.count)
+            _decode_intact_into(batch, whole, done)
             receive_parts.append(batch.receive_ns)
             intact_parts.append(np.ones(batch.count, bool) if batch.intact is None
                                 else batch.intact)
             done += batch.count
             if progress is not None:
                 progress(done, expected)
-        if whole is not None and done != whole.stamp_ns.size:
-            raise BulkReadUnavailableError('fewer messages than the index counts')
     except BulkReadUnavailableError:
         return _read_decoded_imu_one_by_one(layout, topic, status, progress, expected)
     receive = np.concatenate(receive_parts) if receive_parts else np.zeros(0, np.int64)
-    decoded = _concatenate_decoded(decoded_parts) if whole is None else whole.finish()
+    decoded = whole.finish(done)
     damaged = ~np.concatenate(intact_parts) if intact_parts else np.zeros(0, bool)
     if bulk.order is not None:
         receive, decoded = receive[bulk.order], _reordered(decoded, bulk.order)
         damaged = damaged[bulk.order]
     return _RawImu(receive, decoded, done, damaged, _relative_spans(bulk.damage, receive))
+
+
+def _most_imu_messages(layout: _BagLayout) -> int:
+    """How many Imu messages (312 bytes or more each) the storage files have room for."""
+    return sum(file.stat().st_size for file in layout.files) // 312
 
 
 def _decode_intact_into(batch: MessageBatch, target: ImuDecodeTarget, first_row: int) -> None:
@@ -126,13 +127,6 @@ def _decode_intact_into(batch: MessageBatch, target: ImuDecodeTarget, first_row:
     keep = np.flatnonzero(batch.intact)
     target.decode(batch.buffer, batch.offsets[keep], batch.lengths[keep],
                   rows=first_row + keep)
-
-
-def _decoded_intact(batch: MessageBatch) -> DecodedImu:
-    """A batch decoded; messages with damaged bytes are not decoded and not decodable."""
-    target = ImuDecodeTarget(batch.count)
-    _decode_intact_into(batch, target, 0)
-    return target.finish()
 
 
 def _relative_spans(damage, receive: np.ndarray) -> tuple[DamagedSpan, ...]:

@@ -18,6 +18,7 @@ page, the topic ids), and is the reference the tests compare with, row for row.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 import dataclasses
 from pathlib import Path
 
@@ -52,12 +53,7 @@ def read_messages_table(file: Path, root_page: int, columns: list[str]) -> Table
     ``columns`` are the table's column names in order (``PRAGMA table_info``), checked to be
     rosbag2's.
     """
-    if columns != list(_COLUMNS):
-        raise SqlitePagesUnavailableError(f'messages table has columns {columns}')
-    for suffix in ('-wal', '-journal'):
-        side = file.with_name(file.name + suffix)
-        if side.exists() and side.stat().st_size > 0:
-            raise SqlitePagesUnavailableError(f'{side.name} holds changes not in the file')
+    _check_readable_as_pages(file, columns)
     try:
         data = np.memmap(file, np.uint8, mode='r').view(np.ndarray)  # plain indexing: faster
         page_size, usable = _page_sizes(data)
@@ -67,6 +63,95 @@ def read_messages_table(file: Path, root_page: int, columns: list[str]) -> Table
     except (OSError, ValueError, IndexError, OverflowError) as error:
         # Damaged pages can send any index anywhere; SQLite then says what is wrong.
         raise SqlitePagesUnavailableError(f'unreadable pages ({error})') from None
+
+
+BLOCK_BYTES = 4 * 1024 * 1024  # pages read at once by read_table_blocks: stays in the L3 cache
+
+
+def read_table_blocks(file: Path, root_page: int, columns: list[str],
+                      topic_ids) -> Iterator[TableRows]:
+    """The rows of topics ``topic_ids`` of the messages table, in rowid order, one block of
+    consecutive pages at a time: each block is read into one reused buffer (``data`` of the
+    rows given, valid until the next block) and its cells decoded there.
+
+    The same rows as :func:`read_messages_table`, for a b-tree whose leaves lie in rowid
+    order in the file (a table written by appending, as rosbag2 and rosbags write it). Reading
+    ``BLOCK_BYTES`` into a buffer that stays in the CPU caches costs less than touching the
+    pages of a memory map: every cell is then near its neighbours in the cache, and no page
+    of the map has to be faulted in. Raises :class:`SqlitePagesUnavailableError` (also from
+    the middle of the iteration, for a block whose pages are not as expected) where
+    :func:`read_messages_table` would, and for leaves out of file order.
+    """
+    _check_readable_as_pages(file, columns)
+    try:
+        data = np.memmap(file, np.uint8, mode='r').view(np.ndarray)
+        page_size, usable = _page_sizes(data)
+        leaves = _leaf_pages_unverified(data, root_page, page_size)
+        file_pages = data.size // page_size
+        del data  # the leaves are read below into the buffer, not through the map
+    except (OSError, ValueError, IndexError, OverflowError) as error:
+        raise SqlitePagesUnavailableError(f'unreadable pages ({error})') from None
+    if leaves.size == 0 or int(leaves.min()) < 2 or int(leaves.max()) > file_pages \
+            or not np.all(leaves[1:] > leaves[:-1]):
+        raise SqlitePagesUnavailableError('the leaves are not in file order')
+    block_pages = max(1, BLOCK_BYTES // page_size)
+    buffer = np.empty(block_pages * page_size, np.uint8)
+    wanted = np.asarray(list(topic_ids), np.int64)
+    with file.open('rb') as handle:
+        start = 0
+        while start < leaves.size:
+            end = int(np.searchsorted(leaves, leaves[start] + block_pages))
+            first, last = int(leaves[start]), int(leaves[end - 1])
+            block = buffer[:(last - first + 1) * page_size]
+            handle.seek((first - 1) * page_size)
+            if handle.readinto(memoryview(block)) != block.size:
+                raise SqlitePagesUnavailableError('the file ends inside the table')
+            yield _rows_of_block(block, (leaves[start:end] - first) * page_size, page_size,
+                                 usable, wanted)
+            start = end
+
+
+def _rows_of_block(block: np.ndarray, bases: np.ndarray, page_size: int, usable: int,
+                   wanted: np.ndarray) -> TableRows:
+    """The rows of topics ``wanted`` in the leaf pages starting at ``bases`` of ``block``."""
+    try:
+        if not np.all(block[bases] == _TABLE_LEAF):
+            raise SqlitePagesUnavailableError('a leaf is not a table leaf page')
+        cells, page_ends = _cells_of_pages(block, bases, bases, page_size)
+        rows = _decode_cells(block, cells, page_ends, usable)
+    except (ValueError, IndexError, OverflowError) as error:
+        raise SqlitePagesUnavailableError(f'unreadable pages ({error})') from None
+    keep = np.isin(rows.topic_ids, wanted)
+    if keep.all():
+        return rows
+    keep = np.flatnonzero(keep)
+    return TableRows(block, rows.topic_ids[keep], rows.timestamps[keep], rows.offsets[keep],
+                     rows.lengths[keep])
+
+
+def _leaf_pages_unverified(data: np.ndarray, root: int, page_size: int) -> np.ndarray:
+    """:func:`_leaf_pages_by_level` that reads the kind of only the first page of the last
+    level (a b-tree is balanced: its children are all leaves or all interior pages); the
+    kinds of the others are checked where their pages are read."""
+    level = np.array([root], np.int64)
+    total = 0
+    while True:
+        if _page_kind(data, level[:1], page_size)[0] == _TABLE_LEAF:
+            return level
+        total += level.size
+        if not np.all(_page_kind(data, level, page_size) == _TABLE_INTERIOR) \
+                or total > data.size // page_size:
+            raise SqlitePagesUnavailableError('the b-tree is not plain')
+        level = _children(data, level, page_size)
+
+
+def _check_readable_as_pages(file: Path, columns: list[str]) -> None:
+    if columns != list(_COLUMNS):
+        raise SqlitePagesUnavailableError(f'messages table has columns {columns}')
+    for suffix in ('-wal', '-journal'):
+        side = file.with_name(file.name + suffix)
+        if side.exists() and side.stat().st_size > 0:
+            raise SqlitePagesUnavailableError(f'{side.name} holds changes not in the file')
 
 
 def _page_sizes(data: np.ndarray) -> tuple[int, int]:
@@ -173,8 +258,14 @@ def _page_kind(data: np.ndarray, pages: np.ndarray, page_size: int) -> np.ndarra
 def _leaf_cells(data: np.ndarray, leaves: np.ndarray,
                 page_size: int) -> tuple[np.ndarray, np.ndarray]:
     """File offsets of every cell of the leaf pages, in key order, and of their pages' ends."""
-    bases = (leaves - 1) * page_size
-    heads = _page_heads(data, leaves, page_size)
+    return _cells_of_pages(data, (leaves - 1) * page_size, _page_heads(data, leaves, page_size),
+                           page_size)
+
+
+def _cells_of_pages(data: np.ndarray, bases: np.ndarray, heads: np.ndarray,
+                    page_size: int) -> tuple[np.ndarray, np.ndarray]:
+    """Offsets in ``data`` of every cell of the leaf pages starting at ``bases`` (b-tree
+    headers at ``heads``), in key order, and of their pages' ends."""
     counts = _be_u16(data, heads + 3)
     first = np.repeat(np.cumsum(counts) - counts, counts)
     slot = np.arange(first.size) - first
