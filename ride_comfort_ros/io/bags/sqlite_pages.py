@@ -118,7 +118,9 @@ def _rows_of_block(block: np.ndarray, bases: np.ndarray, page_size: int, usable:
         if not np.all(block[bases] == _TABLE_LEAF):
             raise SqlitePagesUnavailableError('a leaf is not a table leaf page')
         cells, page_ends = _cells_of_pages(block, bases, bases, page_size)
-        rows = _decode_cells(block, cells, page_ends, usable)
+        rows = _decode_cells_by_shape(block, cells, page_ends, usable)
+        if rows is None:
+            rows = _decode_cells(block, cells, page_ends, usable)
     except (ValueError, IndexError, OverflowError) as error:
         raise SqlitePagesUnavailableError(f'unreadable pages ({error})') from None
     keep = np.isin(rows.topic_ids, wanted)
@@ -284,6 +286,138 @@ def _decode_cells(data: np.ndarray, cells: np.ndarray, page_ends: np.ndarray,
     else, and whenever that copy does not give a row, from the file itself."""
     rows = _decoded_from_cell_heads(data, cells, page_ends, usable)
     return _decode_cells_in(data, cells, page_ends, usable) if rows is None else rows
+
+
+_TEMPLATES = 4  # cell shapes tried per block before the general decoder takes the rest
+_HIGH_BITS = np.uint64(0x8080808080808080)
+
+
+@dataclasses.dataclass(frozen=True)
+class _CellShape:
+    """Where the fields of a cell lie, from one cell: the payload's varint (its bytes taken
+    as they are), the rowid's varint length aside, and the record header, equal in every
+    cell of this shape; the topic id, timestamp and message follow at fixed places."""
+
+    payload_bytes: int  # length of the payload's varint
+    payload_key: int  # those bytes as a little-endian integer
+    header_bytes: int  # record header, with its own size byte
+    header_key: int
+    topic_size: int  # bytes of the topic id's integer (0: the constant of its serial type)
+    topic_constant: int
+    stamp_size: int
+    stamp_constant: int
+    data_size: int
+
+
+def _cell_shape(data: np.ndarray, cell: int, usable: int) -> _CellShape | None:
+    """The shape of the cell at ``cell`` when it is a row the general decoder takes (a
+    header of at most 8 bytes, rosbag2's four columns, the payload on the page), else None."""
+    head = bytes(data[cell:cell + 32])
+    payload, payload_bytes = _one_varint(head, 0)
+    _rowid, rowid_bytes = _one_varint(head, payload_bytes)
+    record = payload_bytes + rowid_bytes
+    if record >= len(head) or payload > usable - 35:
+        return None
+    header_size = head[record]
+    if not 0 < header_size <= 8 or record + header_size > len(head):
+        return None
+    serials = _one_header(head[record:record + header_size])
+    if min(serials) < 0:
+        return None
+    sizes = _value_sizes(np.array(serials, np.int64)).tolist()
+    id_type, topic_type, stamp_type, data_type = serials
+    integer = (1, 2, 3, 4, 5, 6, 8, 9)
+    if id_type != 0 or data_type < 12 or data_type % 2 or topic_type not in integer \
+            or stamp_type not in integer or header_size + sum(sizes) != payload:
+        return None
+    return _CellShape(payload_bytes, int.from_bytes(head[:payload_bytes], 'little'),
+                      header_size,
+                      int.from_bytes(head[record:record + header_size], 'little'),
+                      sizes[1], int(topic_type == 9), sizes[2], int(stamp_type == 9),
+                      sizes[3])
+
+
+def _one_varint(head: bytes, at: int) -> tuple[int, int]:
+    """An SQLite varint of ``head`` at ``at``: (value, bytes); bytes past the end read as 0."""
+    value = 0
+    for i in range(9):
+        byte = head[at + i] if at + i < len(head) else 0
+        if i == 8:
+            return value << 8 | byte, 9
+        value = value << 7 | byte & 0x7F
+        if byte < 0x80:
+            return value, i + 1
+    raise AssertionError('unreachable')  # pragma: no cover
+
+
+def _low_bytes(words: np.ndarray, count: int) -> np.ndarray:
+    return words & np.uint64((1 << (8 * count)) - 1) if count < 8 else words
+
+
+def _decode_cells_by_shape(data: np.ndarray, cells: np.ndarray, page_ends: np.ndarray,
+                           usable: int) -> TableRows | None:
+    """:func:`_decode_cells` for cells that come in a few shapes (a bag's rows: one per
+    topic, and another when the timestamps' or rowids' integers grow longer), each shape
+    checked and read with a handful of whole-array operations instead of a varint at a
+    time; cells of no shape found go through the general decoder. None when the cells do
+    not leave room for the words read (the general decoder then takes all)."""
+    count = cells.size
+    if count == 0 or int(cells.min()) < 8 or int(cells.max()) + 40 > data.size:
+        return None
+    words = np.ndarray((data.size - 7,), '<u8', data, 0, (1,))
+    big_endian = np.ndarray((data.size - 7,), '>i8', data, 0, (1,))
+    topic_ids = np.empty(count, np.int64)
+    timestamps = np.empty(count, np.int64)
+    offsets = np.empty(count, np.int64)
+    lengths = np.empty(count, np.int64)
+    left = np.arange(count)
+    for _ in range(_TEMPLATES):
+        if left.size == 0:
+            break
+        shape = _cell_shape(data, int(cells[left[0]]), usable)
+        if shape is None:
+            break
+        at = cells[left]
+        fits = _low_bytes(words[at], shape.payload_bytes) == shape.payload_key
+        # The rowid's varint: its length is where the first byte without the high bit is.
+        rowid = words[at + shape.payload_bytes]
+        stops = ~rowid & _HIGH_BITS
+        rowid_bytes = (np.bitwise_count((stops & (~stops + np.uint64(1))) - np.uint64(1))
+                       .astype(np.int64) + 1) // 8
+        fits &= stops != 0  # a 9-byte rowid: the general decoder's
+        record = at + shape.payload_bytes + rowid_bytes
+        fits &= _low_bytes(words[record], shape.header_bytes) == shape.header_key
+        topic_at = record + shape.header_bytes
+        stamp_at = topic_at + shape.topic_size
+        data_at = stamp_at + shape.stamp_size
+        fits &= data_at + shape.data_size <= page_ends[left]
+        chosen = left if fits.all() else left[fits]
+        if chosen.size == 0:
+            break
+        if chosen.size != left.size:
+            topic_at, stamp_at, data_at = topic_at[fits], stamp_at[fits], data_at[fits]
+        topic_ids[chosen] = _be_values(big_endian, topic_at, shape.topic_size,
+                                       shape.topic_constant)
+        timestamps[chosen] = _be_values(big_endian, stamp_at, shape.stamp_size,
+                                        shape.stamp_constant)
+        offsets[chosen] = data_at
+        lengths[chosen] = shape.data_size
+        left = left[~fits]
+    if left.size:
+        rest = _decode_cells(data, cells[left], page_ends[left], usable)
+        topic_ids[left], timestamps[left] = rest.topic_ids, rest.timestamps
+        offsets[left], lengths[left] = rest.offsets, rest.lengths
+    return TableRows(data, topic_ids, timestamps, offsets, lengths)
+
+
+def _be_values(big_endian: np.ndarray, at: np.ndarray, size: int, constant: int) -> np.ndarray:
+    """Big-endian two's-complement integers of ``size`` bytes at ``at`` (0 bytes: the
+    constant 0 or 1 of serial types 8 and 9), read as the 8-byte words ending with them."""
+    if size == 0:
+        return np.full(at.size, constant, np.int64)
+    values = big_endian[at + size - 8]
+    shift = 64 - 8 * size
+    return (values << shift) >> shift if shift else values
 
 
 _CELL_HEAD_BYTES = 48  # holds two varints, a record header of 8 and two 8-byte integers
