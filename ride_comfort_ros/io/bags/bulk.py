@@ -46,7 +46,7 @@ try:  # ISA-L's CRC-32 (the same checksum as zlib's, about 3x as fast), when it 
 except ImportError:  # pragma: no cover - depends on the environment
     _crc32 = zlib.crc32
 
-from ride_comfort_ros.io.bags.codec import _column, _fixed_step, _rows_of, _strided
+from ride_comfort_ros.io.bags.codec import MessageGrid, _column, _fixed_step, _rows_of, _strided
 from ride_comfort_ros.io.bags.common import MAX_RECEIVE_NS
 from ride_comfort_ros.io.bags.layout import _BagLayout
 from ride_comfort_ros.io.bags.recovery import _DECOMPRESSORS, _MCAP_MAGIC
@@ -72,6 +72,7 @@ class MessageBatch:
     lengths: np.ndarray  # int64 (n,)
     intact: np.ndarray | None = None  # bool (n,): False for bytes that are damaged; None: all
     step: int | None = None  # when known: message i starts at offsets[0] + i * step
+    grid: MessageGrid | None = None  # when known: the messages lie in that grid, in order
 
     @property
     def count(self) -> int:
@@ -200,7 +201,8 @@ def _sqlite_file_batches(file: Path, topic: str, rows_per_batch: int):
             if rows.timestamps.size:
                 stamps.append(rows.timestamps)
                 given += rows.timestamps.size
-                yield MessageBatch(rows.timestamps, rows.data, rows.offsets, rows.lengths)
+                yield MessageBatch(rows.timestamps, rows.data, rows.offsets, rows.lengths,
+                                   grid=rows.grid)
     except SqlitePagesUnavailableError:
         if given:
             raise BulkReadUnavailableError('a block of pages is not as expected') from None

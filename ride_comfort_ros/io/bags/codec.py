@@ -278,10 +278,11 @@ class ImuDecodeTarget:
 
     def decode(self, buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, *,
                first_row: int = 0, rows: np.ndarray | None = None, step: int | None = None,
-               fallback=None) -> None:
+               grid: MessageGrid | None = None, fallback=None) -> None:
         """Decode the messages of :func:`decode_imu_buffer` into the rows ``rows`` (one per
         message), or ``first_row``, ``first_row + 1``, ... when ``rows`` is None. ``step``:
-        the offsets are known to be ``offsets[0] + i * step`` (not checked again)."""
+        the offsets are known to be ``offsets[0] + i * step`` (not checked again); ``grid``:
+        they are known to lie in that grid, in its order (checked to lie in the buffer)."""
         count = offsets.size
         if count == 0:
             return
@@ -289,11 +290,12 @@ class ImuDecodeTarget:
         block = None
         if one_size:
             size = int(lengths[0])
-            step = _fixed_step(offsets) if step is None else step
-            if step is None:  # scattered (the cells of SQLite pages): gathered as a block
+            step = _fixed_step(offsets) if step is None and grid is None else step
+            if step is None and grid is None:  # scattered: gathered as a block
                 block = _rows_of(buffer, offsets, size)
             if rows is None and (
-                    _decode_fixed_layout(buffer, offsets, size, self, first_row, step)
+                    _decode_fixed_layout(buffer, offsets, size, self, first_row, step,
+                                         grid=grid)
                     if block is None else  # the block's rows lie one after the other
                     _decode_fixed_layout(block.reshape(-1), np.zeros(1, np.int64), size, self,
                                          first_row, size, count=count)):
@@ -343,67 +345,126 @@ _NATIVE_F8 = np.dtype('<f8') == np.dtype(np.float64)  # a little-endian host: by
 _VECTOR_BYTES = np.dtype((np.void, 24))  # one Vector3: x, y, z
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class MessageGrid:
+    """Messages laid out as a grid in a buffer: message ``i * per_row + k`` of a batch starts
+    at ``start + rows[i] * row_step + k * step`` (the cells of SQLite leaf pages: ``rows``
+    the leaf pages among the pages of a block read at once, ``step`` the spacing of their
+    cells, negative: a page's cells are stored from its end down)."""
+
+    start: int
+    rows: np.ndarray  # int64 (n_rows,), rising
+    row_step: int
+    per_row: int
+    step: int
+
+
+class _MessageRows:
+    """One field (a number of one dtype at one byte of the message) of every message of a
+    batch at a fixed step or in a grid, as a 1-D array in batch order: a strided view, or
+    for a grid a copy of the rows of one."""
+
+    def __init__(self, buffer: np.ndarray, start: int, count: int, step: int,
+                 grid: MessageGrid | None = None):
+        self.buffer, self.start, self.count, self.step, self.grid = (buffer, start, count,
+                                                                    step, grid)
+
+    @classmethod
+    def checked(cls, buffer: np.ndarray, offsets: np.ndarray, size: int, step: int | None,
+                count: int | None, grid: MessageGrid | None) -> _MessageRows | None:
+        """The rows, or None when they are not at one step (or not in the grid) inside the
+        buffer. ``count``: the messages when ``offsets`` holds only the first (then ``step``
+        apart); ``step``: known to be the offsets' step (not checked again)."""
+        if grid is not None:
+            rows = grid.rows
+            last_row = int(rows[-1]) if rows.size else -1
+            lowest = grid.start + min(0, (grid.per_row - 1) * grid.step)
+            highest = grid.start + last_row * grid.row_step + max(0, (grid.per_row - 1)
+                                                                  * grid.step)
+            if rows.size == 0 or int(rows[0]) < 0 or lowest < 0 \
+                    or highest + size > buffer.size or abs(grid.step) < size \
+                    or grid.row_step < size:
+                return None
+            return cls(buffer, grid.start + int(rows[0]) * grid.row_step,
+                       rows.size * grid.per_row, grid.step, grid)
+        count = offsets.size if count is None else count
+        step = 0 if count == 1 else _fixed_step(offsets) if step is None else step
+        start = int(offsets[0])
+        if step is None or (count > 1 and step < size) or start < 0 \
+                or start + step * (count - 1) + size > buffer.size:
+            return None
+        return cls(buffer, start, count, step)
+
+    def field(self, dtype, at: int) -> np.ndarray:
+        grid = self.grid
+        if grid is None:
+            return _strided(self.buffer, dtype, self.start + at, self.count, self.step)
+        dtype = np.dtype(dtype)
+        rows = grid.rows
+        table = np.ndarray((int(rows[-1]) + 1, grid.per_row), dtype, self.buffer,
+                           grid.start + at, (grid.row_step, grid.step))
+        if int(rows[0]) == 0 and int(rows[-1]) == rows.size - 1:  # no page between
+            return table.reshape(-1)
+        return table[rows].reshape(-1)
+
+
 def _decode_fixed_layout(buffer: np.ndarray, offsets: np.ndarray, size: int,
                          out: ImuDecodeTarget, first_row: int, step: int | None,
-                         count: int | None = None) -> bool:
+                         count: int | None = None, grid: MessageGrid | None = None) -> bool:
     """The usual batch decoded field by field from strided views, without a copy of the
-    messages: little-endian messages of one size at a fixed step, all with the first one's
-    frame_id (length field, characters and NUL). The numbers and checks are those of
-    :func:`_decode_uniform` (bytes compared as words); False, nothing written, for any other
-    batch. ``count``: the number of messages when ``offsets`` holds only the first offset
-    (its rows then known to be ``step`` apart)."""
-    count = offsets.size if count is None else count
+    messages: little-endian messages of one size at a fixed step (or in a grid), all with the
+    first one's frame_id (length field, characters and NUL). The numbers and checks are those
+    of :func:`_decode_uniform` (bytes compared as words); False, nothing written, for any
+    other batch. ``count``: the number of messages when ``offsets`` holds only the first
+    offset (its rows then known to be ``step`` apart)."""
     doubles_at = size - _IMU_DOUBLES_BYTES
     if doubles_at < _FRAME_START or (doubles_at - 4) % 8 or not isinstance(buffer, np.ndarray) \
             or buffer.ndim != 1 or buffer.strides != (1,) or buffer.dtype != np.uint8:
         return False
-    step = 0 if count == 1 else _fixed_step(offsets) if step is None else step
-    start = int(offsets[0])
-    if step is None or (count > 1 and step < size) or start < 0 \
-            or start + step * (count - 1) + size > buffer.size:
-        return False
     buffer = buffer.view(np.ndarray)  # a memory map's own slicing is slow per call
-    first = buffer[start:start + size]
+    rows = _MessageRows.checked(buffer, offsets, size, step, count, grid)
+    if rows is None:
+        return False
+    count = rows.count
+    first = buffer[rows.start:rows.start + size]
     string_length = int(first[12:16].view('<u4')[0])
     frame_end = _FRAME_START + string_length  # one past the NUL
     if first[0] != 0 or first[1] != 1 or string_length < 1 \
             or 4 + _align8(12 + string_length) != doubles_at or first[frame_end - 1] != 0:
         return False
-    if count > 1 and not ((_strided(buffer, '<u2', start, count, step) == 0x0100).all()
-                          and _bytes_equal_first(buffer, start, count, step, 12, frame_end)):
+    if count > 1 and not ((rows.field('<u2', 0) == 0x0100).all()
+                          and _bytes_equal_first(rows, 12, frame_end)):
         return False  # not all CDR_LE (bytes 0, 1), or another frame_id somewhere
     target = slice(first_row, first_row + count)
     stamps = out.stamp_ns[target]
-    np.multiply(_strided(buffer, '<i4', start + 4, count, step), NS_PER_S, out=stamps,
-                dtype=np.int64)
-    stamps += _strided(buffer, '<u4', start + 8, count, step)
+    np.multiply(rows.field('<i4', 4), NS_PER_S, out=stamps, dtype=np.int64)
+    stamps += rows.field('<u4', 8)
     for destination, field in ((out.gyro, _GYRO), (out.accel, _ACCEL)):
-        at = start + doubles_at + 8 * field.start
+        at = doubles_at + 8 * field.start
         if _NATIVE_F8:  # the 24 bytes of a row copied as one item: about twice as fast
-            destination.view(_VECTOR_BYTES).reshape(-1)[target] = _strided(
-                buffer, _VECTOR_BYTES, at, count, step)
+            destination.view(_VECTOR_BYTES).reshape(-1)[target] = rows.field(_VECTOR_BYTES, at)
         else:  # pragma: no cover - big-endian hosts
-            destination[target] = _strided(buffer, '<f8', at, count, step, columns=3)
+            for axis in range(3):
+                destination[target, axis] = rows.field('<f8', at + 8 * axis)
     out.frame_index[target] = out.frame_number(_frame_text(first[_FRAME_START:frame_end - 1]))
     out.decodable[target] = True
     return True
 
 
-def _bytes_equal_first(buffer: np.ndarray, start: int, count: int, step: int, begin: int,
-                       end: int) -> bool:
-    """Are bytes ``begin:end`` of every row (rows ``step`` bytes apart from ``start``) those
-    of the first row? Compared as 8-byte words, the last one overlapping the one before, or
-    masked when the span is shorter than a word; the row must hold 8 bytes from ``begin``."""
+def _bytes_equal_first(rows: _MessageRows, begin: int, end: int) -> bool:
+    """Are bytes ``begin:end`` of every message those of the first? Compared as 8-byte
+    words, the last one overlapping the one before, or masked when the span is shorter than
+    a word; the messages must hold 8 bytes from ``begin``."""
     span = end - begin
     if span < 8:
-        words = _strided(buffer, '<u8', start + begin, count, step)
+        words = rows.field('<u8', begin)
         mask = np.uint64((1 << (8 * span)) - 1)
         return bool(((words & mask) == (words[0] & mask)).all())
     places = list(range(begin, end - 8 + 1, 8))
     if places[-1] != end - 8:
         places.append(end - 8)
     for place in places:
-        words = _strided(buffer, '<u8', start + place, count, step)
+        words = rows.field('<u8', place)
         if not (words == words[0]).all():
             return False
     return True

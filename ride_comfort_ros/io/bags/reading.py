@@ -121,7 +121,7 @@ def _decode_intact_into(batch: MessageBatch, target: ImuDecodeTarget, first_row:
     """:func:`_decoded_intact`, written into ``target`` from ``first_row`` on."""
     if batch.intact is None:
         target.decode(batch.buffer, batch.offsets, batch.lengths, first_row=first_row,
-                      step=batch.step)
+                      step=batch.step, grid=batch.grid)
         return
     target.fill(slice(first_row, first_row + batch.count))  # damaged rows: not decodable
     keep = np.flatnonzero(batch.intact)

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ride_comfort_ros.io.bags.codec import MessageGrid
+
 _HEADER_BYTES = 100
 _TABLE_INTERIOR, _TABLE_LEAF = 0x05, 0x0D
 _COLUMNS = ('id', 'topic_id', 'timestamp', 'data')  # rosbag2's messages table, in order
@@ -45,6 +47,7 @@ class TableRows:
     timestamps: np.ndarray  # int64 (n,)
     offsets: np.ndarray  # int64 (n,)
     lengths: np.ndarray  # int64 (n,)
+    grid: MessageGrid | None = None  # when known: where the messages lie, as a grid
 
 
 def read_messages_table(file: Path, root_page: int, columns: list[str]) -> TableRows:
@@ -117,6 +120,9 @@ def _rows_of_block(block: np.ndarray, bases: np.ndarray, page_size: int, usable:
     try:
         if not np.all(block[bases] == _TABLE_LEAF):
             raise SqlitePagesUnavailableError('a leaf is not a table leaf page')
+        regular = _rows_of_regular_pages(block, bases, page_size, usable, wanted)
+        if regular is not None:
+            return regular
         cells, page_ends = _cells_of_pages(block, bases, bases, page_size)
         rows = _decode_cells_by_shape(block, cells, page_ends, usable)
         if rows is None:
@@ -129,6 +135,92 @@ def _rows_of_block(block: np.ndarray, bases: np.ndarray, page_size: int, usable:
     keep = np.flatnonzero(keep)
     return TableRows(block, rows.topic_ids[keep], rows.timestamps[keep], rows.offsets[keep],
                      rows.lengths[keep])
+
+
+def _rows_of_regular_pages(block: np.ndarray, bases: np.ndarray, page_size: int, usable: int,
+                           wanted: np.ndarray) -> TableRows | None:
+    """The rows of a block whose leaf pages are all alike, as a table written by appending
+    rows of one size leaves them: every page holds ``m`` cells at the same places, ``c``
+    bytes apart from the same first one down, every cell of one shape (one topic, one width
+    of rowid and timestamp). Checked and read on strided views over the block's pages
+    (:class:`~ride_comfort_ros.io.bags.codec.MessageGrid`, which the rows carry on to the
+    Imu decoder), with the outcome of :func:`_decode_cells_by_shape` for these cells; None
+    for any other block."""
+    counts = _be_u16(block, bases + 3)
+    per_page = int(counts[0])
+    if per_page < 2 or not (counts == per_page).all():
+        return None
+    first_base = int(bases[0])
+    pages = (bases - first_base) // page_size
+    span = int(pages[-1]) + 1
+    if first_base + span * page_size > block.size:
+        return None
+
+    def field(dtype, at: int, step: int) -> np.ndarray:
+        table = np.ndarray((span, per_page), dtype, block, first_base + at, (page_size, step))
+        return table.reshape(-1) if span == pages.size else table[pages].reshape(-1)
+
+    pointers = field('>u2', 8, 2).reshape(-1, per_page).astype(np.int64)
+    top = int(pointers[0, 0])
+    spacing = top - int(pointers[0, 1])
+    lowest = top - (per_page - 1) * spacing
+    if spacing <= 0 or lowest < 8 + 2 * per_page or top + 40 > page_size \
+            or not (pointers == top - spacing * np.arange(per_page)).all():
+        return None
+    shape = _cell_shape(block, first_base + top, usable)
+    if shape is None:
+        return None
+    _payload, rowid_bytes = _one_varint(bytes(block[first_base + top:first_base + top + 16]),
+                                        shape.payload_bytes)
+    record = shape.payload_bytes + rowid_bytes
+    topic_at = record + shape.header_bytes
+    stamp_at = topic_at + shape.topic_size
+    data_at = stamp_at + shape.stamp_size
+    if rowid_bytes == 9 or top + data_at + shape.data_size > page_size:
+        return None
+
+    def cells(dtype, at: int) -> np.ndarray:
+        return field(dtype, top + at, -spacing)
+
+    if not ((_low_bytes(cells('<u8', 0), shape.payload_bytes) == shape.payload_key).all()
+            and (_low_bytes(cells('<u8', shape.payload_bytes), rowid_bytes)
+                 & np.uint64(_rowid_mask(rowid_bytes))
+                 == np.uint64(_rowid_stops(rowid_bytes))).all()
+            and (_low_bytes(cells('<u8', record), shape.header_bytes)
+                 == shape.header_key).all()):
+        return None
+    count = pages.size * per_page
+    topic_ids = _grid_be_values(cells, topic_at, shape.topic_size, shape.topic_constant,
+                                count)
+    if not np.isin(topic_ids, wanted).all():
+        return None
+    timestamps = _grid_be_values(cells, stamp_at, shape.stamp_size, shape.stamp_constant,
+                                 count)
+    offsets = ((bases + top + data_at)[:, None]
+               - spacing * np.arange(per_page)).reshape(-1)
+    return TableRows(block, topic_ids, timestamps, offsets,
+                     np.full(count, shape.data_size, np.int64),
+                     MessageGrid(first_base + top + data_at, pages, page_size, per_page,
+                                 -spacing))
+
+
+def _rowid_mask(length: int) -> int:
+    """The high bits of a varint's ``length`` bytes, as a little-endian integer."""
+    return int.from_bytes(b'\x80' * length, 'little')
+
+
+def _rowid_stops(length: int) -> int:
+    """The high bits a varint of ``length`` bytes (up to 8) has: set in all but its last."""
+    return int.from_bytes(b'\x80' * (length - 1) + b'\x00', 'little')
+
+
+def _grid_be_values(cells, at: int, size: int, constant: int, count: int) -> np.ndarray:
+    """:func:`_be_values` of every cell of a grid (``cells(dtype, at)``)."""
+    if size == 0:
+        return np.full(count, constant, np.int64)
+    values = cells('>i8', at + size - 8).astype(np.int64)
+    shift = 64 - 8 * size
+    return (values << shift) >> shift if shift else values
 
 
 def _leaf_pages_unverified(data: np.ndarray, root: int, page_size: int) -> np.ndarray:
