@@ -121,6 +121,7 @@ def test_a_bag_read_from_its_pages_equals_one_read_through_sqlite(tmp_path, monk
     def unavailable(*_args):
         raise SqlitePagesUnavailableError('for the test')
 
+    monkeypatch.setattr(bulk, 'read_table_blocks', unavailable)  # neither page reader
     monkeypatch.setattr(bulk, 'read_messages_table', unavailable)
     through_sqlite = read_imu_bag(bag)
     assert np.array_equal(from_pages.stamp_ns, through_sqlite.stamp_ns)

@@ -401,11 +401,14 @@ class _MessageRows:
             return _strided(self.buffer, dtype, self.start + at, self.count, self.step)
         dtype = np.dtype(dtype)
         rows = grid.rows
-        table = np.ndarray((int(rows[-1]) + 1, grid.per_row), dtype, self.buffer,
-                           grid.start + at, (grid.row_step, grid.step))
-        if int(rows[0]) == 0 and int(rows[-1]) == rows.size - 1:  # no page between
-            return table.reshape(-1)
-        return table[rows].reshape(-1)
+        span = int(rows[-1]) + 1
+        table = np.ndarray((span, grid.per_row), dtype, self.buffer, grid.start + at,
+                           (grid.row_step, grid.step))
+        dense = np.empty((span, grid.per_row), dtype)
+        dense[...] = table  # a strided copy; rows picked out of it go a row (memcpy) at a time
+        if span == rows.size:  # no other page between
+            return dense.reshape(-1)
+        return dense.view(np.uint8).reshape(span, -1)[rows].view(dtype).reshape(-1)
 
 
 def _decode_fixed_layout(buffer: np.ndarray, offsets: np.ndarray, size: int,

@@ -1,0 +1,368 @@
+"""The fast paths of the bag reader against the general ones and against rosbags.
+
+Fast paths: MCAP chunks whose records are all of one length (checked and decoded on strided
+views), Imu batches decoded field by field (``_decode_fixed_layout``), SQLite pages read block
+by block into a buffer, cells of a few shapes decoded a shape at a time, blocks of alike pages
+read as a grid of cells. Each is compared with the path it short-cuts (switched off with
+monkeypatch) and with rosbags' own reader, which deserializes every message: the stamps,
+vectors and frames of every message must be the same bits, in the same order. The bags are
+made to sit at the edges of those paths: frame ids from 0 to 25 characters (one word, two,
+three with the last overlapping), one character changed in one message, big-endian messages,
+rowids and timestamps whose integers grow longer (pages of other shapes), topics
+interleaved, timestamps out of order, leaves out of file order, blocks of a single page.
+"""
+
+import shutil
+import sqlite3
+
+import numpy as np
+import pytest
+from rosbags.rosbag2 import Reader, StoragePlugin
+from rosbags.rosbag2 import Writer as RosbagsWriter
+from rosbags.typesys import Stores, get_typestore
+
+from ride_comfort_ros.io import bags
+from ride_comfort_ros.io.bags import bulk, codec, sqlite_pages
+
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+T = TYPESTORE.types
+NS = 1_000_000_000
+PERIOD_NS = 5_000_000
+
+
+def imu_cdr(stamp_ns: int, accel, gyro, frame: str, little_endian: bool = True) -> bytes:
+    vector = T['geometry_msgs/msg/Vector3']
+    message = T['sensor_msgs/msg/Imu'](
+        header=T['std_msgs/msg/Header'](stamp=T['builtin_interfaces/msg/Time'](
+            sec=stamp_ns // NS, nanosec=stamp_ns % NS), frame_id=frame),
+        orientation=T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0),
+        orientation_covariance=np.full(9, -1.0), angular_velocity=vector(*gyro),
+        angular_velocity_covariance=np.zeros(9), linear_acceleration=vector(*accel),
+        linear_acceleration_covariance=np.zeros(9))
+    return bytes(TYPESTORE.serialize_cdr(message, 'sensor_msgs/msg/Imu',
+                                         little_endian=little_endian))
+
+
+def write_bag(path, storage, messages, *, other_every: int = 0, version: int = 9):
+    """A bag of ``(receive_ns, raw)`` on /imu through rosbags' writer (its own layout, no
+    CRCs), with a Float64 /speed message after every ``other_every``-th Imu message."""
+    plugin = StoragePlugin.MCAP if storage == 'mcap' else StoragePlugin.SQLITE3
+    speed = bytes(TYPESTORE.serialize_cdr(T['std_msgs/msg/Float64'](data=2.5),
+                                          'std_msgs/msg/Float64'))
+    with RosbagsWriter(path, version=version, storage_plugin=plugin) as writer:
+        imu = writer.add_connection('/imu', 'sensor_msgs/msg/Imu', typestore=TYPESTORE)
+        other = writer.add_connection('/speed', 'std_msgs/msg/Float64', typestore=TYPESTORE) \
+            if other_every else None
+        for i, (receive, raw) in enumerate(messages):
+            writer.write(imu, receive, raw)
+            if other is not None and i % other_every == 0:
+                writer.write(other, receive, speed)
+    return path
+
+
+def samples(count: int, seed: int, *, frame='imu_link', little_endian=True, start_s=0):
+    rng = np.random.default_rng(seed)
+    accel = rng.normal(0.0, 2.0, (count, 3))
+    gyro = rng.normal(0.0, 0.1, (count, 3))
+    stamps = start_s * NS + np.arange(count) * PERIOD_NS + rng.integers(0, 1000, count)
+    frames = frame if isinstance(frame, list) else [frame] * count
+    return [(int(s), imu_cdr(int(s), accel[i], gyro[i], frames[i], little_endian))
+            for i, s in enumerate(stamps)]
+
+
+def rosbags_reference(path):
+    """Receive times and (stamp, accel, gyro, frame) of every /imu message, one rosbags
+    deserialization each, in the order rosbags yields them."""
+    receive, rows = [], []
+    with Reader(path) as reader:
+        connections = [c for c in reader.connections if c.topic == '/imu']
+        for _connection, timestamp, raw in reader.messages(connections):
+            message = TYPESTORE.deserialize_cdr(raw, 'sensor_msgs/msg/Imu')
+            stamp, a, g = message.header.stamp, message.linear_acceleration, \
+                message.angular_velocity
+            receive.append(timestamp)
+            rows.append((stamp.sec * NS + stamp.nanosec, (a.x, a.y, a.z), (g.x, g.y, g.z),
+                         message.header.frame_id))
+    return np.array(receive, np.int64), rows
+
+
+def bits(values) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(values, np.float64)).view(np.uint64)
+
+
+def decoded_topic(path):
+    """What the bulk reader decodes of /imu, in rosbags' order."""
+    from ride_comfort_ros.io.bags import reading
+    from ride_comfort_ros.io.bags.layout import _inspect_bag
+    from ride_comfort_ros.io.bags.streams import _StreamStatus
+
+    return reading._read_decoded_imu(_inspect_bag(path), '/imu', _StreamStatus(), None, None)
+
+
+def assert_matches_rosbags(path):
+    raw = decoded_topic(path)
+    receive, reference = rosbags_reference(path)
+    decoded = raw.decoded
+    assert decoded.decodable.all()
+    assert np.array_equal(raw.receive_ns, receive)
+    assert decoded.stamp_ns.tolist() == [row[0] for row in reference]
+    assert np.array_equal(bits(decoded.accel), bits([row[1] for row in reference]))
+    assert np.array_equal(bits(decoded.gyro), bits([row[2] for row in reference]))
+    assert [decoded.frame_names[i] for i in decoded.frame_index] == [row[3] for row in reference]
+    return raw
+
+
+def assert_same_record(one, other):
+    for name in ('t', 'accel', 'gyro', 'stamp_ns', 'receive_ns'):
+        a, b = getattr(one, name), getattr(other, name)
+        assert a.dtype == b.dtype and np.array_equal(a.view(np.uint8), b.view(np.uint8)), name
+    assert (one.frame_id, one.frame_ids, one.sample_rate_hz, one.problems, one.time_source) \
+        == (other.frame_id, other.frame_ids, other.sample_rate_hz, other.problems,
+            other.time_source)
+
+
+def assert_batches_hold_the_stored_bytes(path):
+    """The bulk reader's batches (offsets and lengths, for any reader of them) hold the
+    serialized messages rosbags reads, in its order."""
+    batches = bulk.bulk_batches(bags.layout._inspect_bag(path), '/imu', rows_per_batch=1000)
+    ours = [(int(t), batch.buffer[o:o + n].tobytes()) for batch in batches
+            for t, o, n in zip(batch.receive_ns, batch.offsets, batch.lengths, strict=True)]
+    with Reader(path) as reader:
+        connections = [c for c in reader.connections if c.topic == '/imu']
+        theirs = [(timestamp, bytes(raw)) for _c, timestamp, raw in reader.messages(connections)]
+    assert ours == theirs
+
+
+class Counter:
+    """Wraps a function and counts the calls whose result ``counts`` says to."""
+
+    def __init__(self, function, counts=lambda result: True):
+        self.function, self.counts, self.hits = function, counts, 0
+
+    def __call__(self, *args, **kwargs):
+        result = self.function(*args, **kwargs)
+        self.hits += bool(self.counts(result))
+        return result
+
+
+def without_fast_paths(monkeypatch):
+    """Switch every fast path of this file off (the general decoders remain)."""
+    monkeypatch.setattr(bulk, '_fixed_step_records', lambda *_args: None)
+    monkeypatch.setattr(codec, '_decode_fixed_layout', lambda *_args, **_kwargs: False)
+    monkeypatch.setattr(sqlite_pages, '_rows_of_regular_pages', lambda *_args: None)
+    monkeypatch.setattr(sqlite_pages, '_decode_cells_by_shape', lambda *_args: None)
+
+
+# --- MCAP -------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize('frame', ['', 'a', 'imu', 'imu_link', 'imu_link_1234',
+                                   'a_frame_id_of_25_letters'])
+def test_mcap_chunks_of_one_record_length_read_as_rosbags_reads_them(tmp_path, monkeypatch,
+                                                                      frame):
+    # 0 to 25 characters: the frame_id's bytes are compared as one masked word, as words, and
+    # as words whose last one overlaps the one before.
+    bag = write_bag(tmp_path / 'bag', 'mcap', samples(6000, seed=len(frame), frame=frame))
+    fixed = Counter(bulk._fixed_step_records, lambda result: result is not None)
+    layout = Counter(codec._decode_fixed_layout, lambda result: result)
+    monkeypatch.setattr(bulk, '_fixed_step_records', fixed)
+    monkeypatch.setattr(codec, '_decode_fixed_layout', layout)
+    assert_matches_rosbags(bag)
+    assert fixed.hits > 1 and layout.hits > 1  # several chunks, each through the fast path
+    fast = bags.read_imu_bag(bag)
+    without_fast_paths(monkeypatch)
+    assert_same_record(fast, bags.read_imu_bag(bag))
+
+
+@pytest.mark.parametrize('other', ['jmu_link_front', 'imu_link_fromt', 'imu_link_frong'])
+def test_one_message_with_another_frame_of_the_same_length_is_found(tmp_path, other):
+    # Same size, same step: one character of one frame_id differs, in the first word, the
+    # second, or only in the last word (which overlaps the one before).
+    frames = ['imu_link_front'] * 3000
+    frames[1234] = other
+    bag = write_bag(tmp_path / 'bag', 'mcap', samples(3000, seed=2, frame=frames))
+    raw = assert_matches_rosbags(bag)
+    assert set(raw.decoded.frame_names) == set(frames)
+
+
+def test_big_endian_messages_of_one_size_take_the_general_decoder(tmp_path, monkeypatch):
+    bag = write_bag(tmp_path / 'bag', 'mcap', samples(3000, seed=3, little_endian=False))
+    layout = Counter(codec._decode_fixed_layout, lambda result: result)
+    monkeypatch.setattr(codec, '_decode_fixed_layout', layout)
+    assert_matches_rosbags(bag)
+    assert layout.hits == 0  # every batch refused by the fast decoder, decoded all the same
+
+
+def test_mcap_chunks_with_another_topic_interleaved_read_as_rosbags_reads_them(tmp_path,
+                                                                               monkeypatch):
+    bag = write_bag(tmp_path / 'bag', 'mcap', samples(4000, seed=4), other_every=3)
+    fixed = Counter(bulk._fixed_step_records, lambda result: result is not None)
+    monkeypatch.setattr(bulk, '_fixed_step_records', fixed)
+    assert_matches_rosbags(bag)
+    assert fixed.hits == 0  # records not back to back: the general check
+
+
+# --- SQLite -----------------------------------------------------------------------------------
+
+@pytest.fixture
+def small_blocks(monkeypatch):
+    """Blocks of two pages: every block boundary and page shape shows up in a small bag."""
+    monkeypatch.setattr(sqlite_pages, 'BLOCK_BYTES', 2 * 4096)
+
+
+@pytest.mark.parametrize('block_bytes', [2 * 4096, sqlite_pages.BLOCK_BYTES])
+def test_sqlite_blocks_read_as_rosbags_reads_them(tmp_path, monkeypatch, block_bytes):
+    # 20 000 rows: rowids of 1, 2 and 3 bytes, timestamps of 0 to 6 bytes, so pages of
+    # several shapes (general, by shape) among many alike ones (grid).
+    monkeypatch.setattr(sqlite_pages, 'BLOCK_BYTES', block_bytes)
+    bag = write_bag(tmp_path / 'bag', 'sqlite3', samples(20_000, seed=5))
+    grids = Counter(sqlite_pages._rows_of_regular_pages, lambda result: result is not None)
+    shapes = Counter(sqlite_pages._decode_cells_by_shape, lambda result: result is not None)
+    monkeypatch.setattr(sqlite_pages, '_rows_of_regular_pages', grids)
+    monkeypatch.setattr(sqlite_pages, '_decode_cells_by_shape', shapes)
+    assert_matches_rosbags(bag)
+    assert shapes.hits > 0  # the first pages: rowids and timestamps growing longer
+    assert_batches_hold_the_stored_bytes(bag)
+    assert grids.hits > 0 or block_bytes > 8 * 4096  # 4 MiB blocks: each holds such pages
+    fast = bags.read_imu_bag(bag)
+    without_fast_paths(monkeypatch)
+    assert_same_record(fast, bags.read_imu_bag(bag))
+
+
+def through_sqlite(monkeypatch):
+    """Make the pages unreadable to the page readers: the rows then come through apsw."""
+    def unavailable(*_args, **_kwargs):
+        raise sqlite_pages.SqlitePagesUnavailableError('for the test')
+
+    monkeypatch.setattr(bulk, 'read_table_blocks', unavailable)
+    monkeypatch.setattr(bulk, 'read_messages_table', unavailable)
+
+
+@pytest.mark.usefixtures('small_blocks')
+def test_sqlite_topics_interleaved_and_out_of_order_read_as_through_sqlite(tmp_path,
+                                                                          monkeypatch):
+    messages = samples(6000, seed=6, start_s=1000)
+    rng = np.random.default_rng(6)
+    early = rng.choice(len(messages), 300, replace=False)
+    messages = [(receive - (40 * PERIOD_NS if i in set(early.tolist()) else 0), raw)
+                for i, (receive, raw) in enumerate(messages)]
+    messages[100] = (messages[99][0], messages[100][1])  # a repeated timestamp
+    bag = write_bag(tmp_path / 'bag', 'sqlite3', messages, other_every=4)
+    assert_matches_rosbags(bag)
+    read = bulk.bulk_read(bags.layout._inspect_bag(bag), '/imu', rows_per_batch=1000)
+    list(read.batches)
+    assert read.order is not None  # read in rowid order, then sorted by timestamp
+    fast = bags.read_imu_bag(bag)
+    through_sqlite(monkeypatch)
+    assert_same_record(fast, bags.read_imu_bag(bag))
+
+
+def test_sqlite_leaves_out_of_file_order_are_read_from_the_memory_map(tmp_path, monkeypatch):
+    bag = write_bag(tmp_path / 'bag', 'sqlite3', samples(5000, seed=7))
+    file = next(bag.glob('*.db3'))
+    # Rows moved to new rowids in a shuffled order: the b-tree's leaves then lie out of order.
+    connection = sqlite3.connect(file)
+    count = connection.execute('SELECT count(*) FROM messages').fetchone()[0]
+    order = np.random.default_rng(7).permutation(count) + 1
+    connection.execute('CREATE TABLE shuffled AS SELECT * FROM messages')
+    connection.execute('DELETE FROM messages')
+    for new_id, old_id in enumerate(order.tolist(), start=1):
+        connection.execute('INSERT INTO messages SELECT ? * 1, topic_id, timestamp, data FROM '
+                           'shuffled WHERE id = ?', (count + 1 - new_id, old_id))
+    connection.execute('DROP TABLE shuffled')
+    connection.commit()
+    connection.close()
+    root, columns, ids = bulk._sqlite_messages_table(file, '/imu')
+    with pytest.raises(sqlite_pages.SqlitePagesUnavailableError, match='file order'):
+        next(sqlite_pages.read_table_blocks(file, root, columns, ids))
+    assert_matches_rosbags(bag)
+    from_map = bags.read_imu_bag(bag)
+    through_sqlite(monkeypatch)
+    assert_same_record(from_map, bags.read_imu_bag(bag))
+
+
+def test_a_damaged_page_after_the_first_block_reads_as_message_by_message(tmp_path,
+                                                                          monkeypatch):
+    from ride_comfort_ros.io.bags import reading
+    from ride_comfort_ros.io.bags.layout import _inspect_bag
+    from ride_comfort_ros.io.bags.streams import _StreamStatus
+
+    monkeypatch.setattr(sqlite_pages, 'BLOCK_BYTES', 8 * 4096)
+    bag = write_bag(tmp_path / 'bag', 'sqlite3', samples(8000, seed=8))
+    file = next(bag.glob('*.db3'))
+    root, columns, ids = bulk._sqlite_messages_table(file, '/imu')
+    data = np.memmap(file, np.uint8, mode='r')
+    leaves = sqlite_pages._leaf_pages(data, root, 4096)
+    del data
+    with file.open('r+b') as stream:  # a leaf page in the middle no longer a leaf page
+        stream.seek((int(leaves[leaves.size // 2]) - 1) * 4096)
+        stream.write(b'\x07')
+    blocks = sqlite_pages.read_table_blocks(file, root, columns, ids)
+    assert next(blocks).timestamps.size > 0  # the first blocks are read ...
+    with pytest.raises(sqlite_pages.SqlitePagesUnavailableError, match='leaf'):
+        list(blocks)  # ... the damaged one is not
+    layout = _inspect_bag(bag)
+    with pytest.raises(bulk.BulkReadUnavailableError):
+        list(bulk.bulk_read(layout, '/imu', rows_per_batch=1000).batches)
+    read = reading._read_decoded_imu(layout, '/imu', _StreamStatus(), None, None)
+    one_by_one = reading._read_decoded_imu_one_by_one(layout, '/imu', _StreamStatus(), None,
+                                                      None)
+    assert np.array_equal(read.receive_ns, one_by_one.receive_ns)
+    assert np.array_equal(read.decoded.stamp_ns, one_by_one.decoded.stamp_ns)
+    assert np.array_equal(bits(read.decoded.accel), bits(one_by_one.decoded.accel))
+
+
+def test_cells_decoded_by_shape_equal_the_general_decoder(tmp_path):
+    # Rows of random sizes and timestamps of every width: many shapes, a few per run of rows,
+    # the rest left to the general decoder.
+    rng = np.random.default_rng(9)
+    widths = [0, 1, 127, 300, 70000, 2**31 - 1, 2**40, 2**62, -5, -(2**47)]
+    rows = [(1 + i % 2, widths[(i // 50) % len(widths)] + i, rng.bytes(int(rng.integers(40, 90))))
+            for i in range(3000)]
+    rows += [(1, 2**62 + i, b'\x01' * 64) for i in range(2000)]  # one shape throughout
+    path = tmp_path / 'table.db3'
+    connection = sqlite3.connect(path)
+    connection.executescript(
+        'CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, '
+        'timestamp INTEGER NOT NULL, data BLOB NOT NULL);')
+    connection.executemany('INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)',
+                           rows)
+    connection.commit()
+    root = connection.execute(
+        "SELECT rootpage FROM sqlite_schema WHERE name = 'messages'").fetchone()[0]
+    connection.close()
+    data = np.memmap(path, np.uint8, mode='r').view(np.ndarray)
+    page_size, usable = sqlite_pages._page_sizes(data)
+    cells, ends = sqlite_pages._leaf_cells(data, sqlite_pages._leaf_pages(data, root, page_size),
+                                           page_size)
+    by_shape = sqlite_pages._decode_cells_by_shape(data, cells, ends, usable)
+    general = sqlite_pages._decode_cells_in(data, cells, ends, usable)
+    for name in ('topic_ids', 'timestamps', 'offsets', 'lengths'):
+        assert np.array_equal(getattr(by_shape, name), getattr(general, name)), name
+    assert by_shape.timestamps.tolist() == [row[1] for row in rows]
+
+
+def test_a_bare_sqlite_file_grows_its_arrays_to_every_message(tmp_path):
+    # Without metadata.yaml the reader does not know the count beforehand.
+    bag = write_bag(tmp_path / 'bag', 'sqlite3', samples(7000, seed=10))
+    file = next(bag.glob('*.db3'))
+    bare = tmp_path / 'bare.db3'
+    shutil.copy(file, bare)
+    record = bags.read_imu_bag(bare)
+    assert record.n_samples == 7000
+    assert np.array_equal(record.stamp_ns, bags.read_imu_bag(bag).stamp_ns)
+
+
+def test_decode_target_keeps_its_rows_when_it_grows():
+    target = codec.ImuDecodeTarget(2, filled=False)
+    raws = [imu_cdr(NS * (i + 1), (i, 2.0, 3.0), (0.5, i, 0.25), 'f') for i in range(5)]
+    buffer = np.frombuffer(b''.join(raws), np.uint8)
+    size = len(raws[0])
+    offsets = np.arange(5, dtype=np.int64) * size
+    lengths = np.full(5, size, np.int64)
+    target.decode(buffer, offsets[:2], lengths[:2])
+    target.reserve(5)
+    target.decode(buffer, offsets[2:], lengths[2:], first_row=2)
+    decoded = target.finish(5)
+    assert decoded.stamp_ns.tolist() == [NS * (i + 1) for i in range(5)]
+    assert decoded.accel[:, 0].tolist() == [0.0, 1.0, 2.0, 3.0, 4.0]
+    assert decoded.gyro[:, 1].tolist() == [0.0, 1.0, 2.0, 3.0, 4.0]
