@@ -658,6 +658,10 @@ def _mcap_batches(plan: _FilePlan, damage: list[DamageFound]) -> Iterator[Messag
                 continue
             for channel, starts, times in chunk_plan.channels:
                 fixed = _fixed_step_records(records, starts, times, channel)
+                if fixed is not None and has_crc:  # the usual chunk: nothing more to check
+                    yield MessageBatch(times, records, starts + _MESSAGE_HEAD,
+                                       np.full(starts.size, fixed[1] - 22), step=fixed[0])
+                    continue
                 if fixed is not None:  # every record matches: one length, a fixed step
                     intact, lengths = np.ones(starts.size, bool), np.full(starts.size, fixed[1])
                 else:

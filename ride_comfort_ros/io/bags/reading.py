@@ -96,8 +96,8 @@ def _read_decoded_imu(layout: _BagLayout, topic: str, status: _StreamStatus,
             whole.reserve(done + batch.count)
             _decode_intact_into(batch, whole, done)
             receive_parts.append(batch.receive_ns)
-            intact_parts.append(np.ones(batch.count, bool) if batch.intact is None
-                                else batch.intact)
+            if batch.intact is not None:  # rows with damaged bytes: (first row, intact)
+                intact_parts.append((done, batch.intact))
             done += batch.count
             if progress is not None:
                 progress(done, expected)
@@ -105,7 +105,9 @@ def _read_decoded_imu(layout: _BagLayout, topic: str, status: _StreamStatus,
         return _read_decoded_imu_one_by_one(layout, topic, status, progress, expected)
     receive = np.concatenate(receive_parts) if receive_parts else np.zeros(0, np.int64)
     decoded = whole.finish(done)
-    damaged = ~np.concatenate(intact_parts) if intact_parts else np.zeros(0, bool)
+    damaged = np.zeros(done, bool)
+    for first, intact in intact_parts:
+        damaged[first:first + intact.size] = ~intact
     if bulk.order is not None:
         receive, decoded = receive[bulk.order], _reordered(decoded, bulk.order)
         damaged = damaged[bulk.order]
