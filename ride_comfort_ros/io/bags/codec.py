@@ -410,6 +410,17 @@ class _MessageRows:
             return dense.reshape(-1)
         return dense.view(np.uint8).reshape(span, -1)[rows].view(dtype).reshape(-1)
 
+    def copy_into(self, destination: np.ndarray, dtype, at: int) -> None:
+        """``destination[:] = self.field(dtype, at)``, in one copy where the rows allow."""
+        grid = self.grid
+        if grid is not None and int(grid.rows[-1]) == grid.rows.size - 1 \
+                and int(grid.rows[0]) == 0:
+            destination.reshape(grid.rows.size, grid.per_row)[...] = np.ndarray(
+                (grid.rows.size, grid.per_row), dtype, self.buffer, grid.start + at,
+                (grid.row_step, grid.step))
+        else:
+            destination[...] = self.field(dtype, at)
+
 
 def _decode_fixed_layout(buffer: np.ndarray, offsets: np.ndarray, size: int,
                          out: ImuDecodeTarget, first_row: int, step: int | None,
@@ -445,7 +456,8 @@ def _decode_fixed_layout(buffer: np.ndarray, offsets: np.ndarray, size: int,
     for destination, field in ((out.gyro, _GYRO), (out.accel, _ACCEL)):
         at = doubles_at + 8 * field.start
         if _NATIVE_F8:  # the 24 bytes of a row copied as one item: about twice as fast
-            destination.view(_VECTOR_BYTES).reshape(-1)[target] = rows.field(_VECTOR_BYTES, at)
+            rows.copy_into(destination.view(_VECTOR_BYTES).reshape(-1)[target], _VECTOR_BYTES,
+                           at)
         else:  # pragma: no cover - big-endian hosts
             for axis in range(3):
                 destination[target, axis] = rows.field('<f8', at + 8 * axis)

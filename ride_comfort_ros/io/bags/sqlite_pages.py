@@ -73,9 +73,9 @@ BLOCK_BYTES = 4 * 1024 * 1024  # pages read at once by read_table_blocks: stays 
 
 def read_table_blocks(file: Path, root_page: int, columns: list[str],
                       topic_ids) -> Iterator[TableRows]:
-    """The rows of topics ``topic_ids`` of the messages table, in rowid order, one block of
-    consecutive pages at a time: each block is read into one reused buffer (``data`` of the
-    rows given, valid until the next block) and its cells decoded there.
+    """The rows of topics ``topic_ids`` of the messages table, in rowid order, a block of
+    leaf pages at a time: each block's leaves are read one after the other into one reused
+    buffer (``data`` of the rows given, valid until the next block) and decoded there.
 
     The same rows as :func:`read_messages_table`, for a b-tree whose leaves lie in rowid
     order in the file (a table written by appending, as rosbag2 and rosbags write it). Reading
@@ -101,17 +101,19 @@ def read_table_blocks(file: Path, root_page: int, columns: list[str],
     buffer = np.empty(block_pages * page_size, np.uint8)
     wanted = np.asarray(list(topic_ids), np.int64)
     with file.open('rb') as handle:
-        start = 0
-        while start < leaves.size:
-            end = int(np.searchsorted(leaves, leaves[start] + block_pages))
-            first, last = int(leaves[start]), int(leaves[end - 1])
-            block = buffer[:(last - first + 1) * page_size]
-            handle.seek((first - 1) * page_size)
-            if handle.readinto(memoryview(block)) != block.size:
-                raise SqlitePagesUnavailableError('the file ends inside the table')
-            yield _rows_of_block(block, (leaves[start:end] - first) * page_size, page_size,
-                                 usable, wanted)
-            start = end
+        for start in range(0, leaves.size, block_pages):
+            block_leaves = leaves[start:start + block_pages]
+            # The leaves one after the other in the buffer, whatever pages lie between them
+            # in the file (the index's, interior ones): one read per run of adjacent pages.
+            breaks = (np.flatnonzero(np.diff(block_leaves) != 1) + 1).tolist()
+            for first, end in zip([0, *breaks], [*breaks, block_leaves.size], strict=True):
+                run = buffer[first * page_size:end * page_size]
+                handle.seek((int(block_leaves[first]) - 1) * page_size)
+                if handle.readinto(memoryview(run)) != run.size:
+                    raise SqlitePagesUnavailableError('the file ends inside the table')
+            yield _rows_of_block(buffer[:block_leaves.size * page_size],
+                                 np.arange(block_leaves.size, dtype=np.int64) * page_size,
+                                 page_size, usable, wanted)
 
 
 def _rows_of_block(block: np.ndarray, bases: np.ndarray, page_size: int, usable: int,
