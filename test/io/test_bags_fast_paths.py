@@ -280,6 +280,34 @@ def test_sqlite_leaves_out_of_file_order_are_read_from_the_memory_map(tmp_path, 
     assert_same_record(from_map, bags.read_imu_bag(bag))
 
 
+def test_sqlite_rows_on_overflow_pages_after_the_first_blocks_come_through_apsw(
+        tmp_path, monkeypatch, small_blocks):
+    # A topic of large messages (on overflow pages) that begins after the first blocks: the
+    # blocks read so far stand, the rest comes through SQLite in rowid order.
+    big = bytes(TYPESTORE.serialize_cdr(T['std_msgs/msg/String'](data='x' * 6000),
+                                        'std_msgs/msg/String'))
+    bag = tmp_path / 'bag'
+    with RosbagsWriter(bag, version=9, storage_plugin=StoragePlugin.SQLITE3) as writer:
+        imu = writer.add_connection('/imu', 'sensor_msgs/msg/Imu', typestore=TYPESTORE)
+        camera = writer.add_connection('/camera', 'std_msgs/msg/String', typestore=TYPESTORE)
+        for i, (receive, raw) in enumerate(samples(3000, seed=11, start_s=1000)):
+            writer.write(imu, receive, raw)
+            if i >= 1500 and i % 10 == 0:
+                writer.write(camera, receive, big)
+    calls = []
+    through_apsw = bulk._sqlite_batches_through_apsw
+
+    def spy(*args, **kwargs):
+        calls.append(kwargs.get('in_rowid_order_after'))
+        return through_apsw(*args, **kwargs)
+
+    monkeypatch.setattr(bulk, '_sqlite_batches_through_apsw', spy)
+    list(bulk.bulk_read(bags.layout._inspect_bag(bag), '/imu', rows_per_batch=1000).batches)
+    # No BulkReadUnavailableError: the bulk read went on after the rows the blocks gave.
+    assert len(calls) == 1 and calls[0] is not None and 0 < calls[0] < 3000
+    assert_matches_rosbags(bag)
+
+
 def test_a_damaged_page_after_the_first_block_reads_as_message_by_message(tmp_path,
                                                                           monkeypatch):
     from ride_comfort_ros.io.bags import reading

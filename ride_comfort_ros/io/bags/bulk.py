@@ -191,8 +191,9 @@ def _sqlite_file_batches(file: Path, topic: str, rows_per_batch: int):
 
     The pages are read block by block (:func:`read_table_blocks`) when the table's leaves
     lie in file order, else all at once from a memory map (:func:`read_messages_table`),
-    else the rows come through apsw. A block found not as expected after others were given
-    ends the bulk read (:class:`BulkReadUnavailableError`)."""
+    else the rows come through apsw. Rows that a block's pages do not give as expected (a
+    message on overflow pages, say, of a topic that began later) come through apsw from
+    there on, still in rowid order."""
     given = 0
     stamps = []
     try:
@@ -205,12 +206,14 @@ def _sqlite_file_batches(file: Path, topic: str, rows_per_batch: int):
                                    grid=rows.grid)
     except SqlitePagesUnavailableError:
         if given:
-            raise BulkReadUnavailableError('a block of pages is not as expected') from None
+            for batch in _sqlite_batches_through_apsw(file, topic, rows_per_batch,
+                                                      in_rowid_order_after=given):
+                stamps.append(batch.receive_ns)
+                given += batch.count
+                yield batch
+            return _stable_order(stamps), given
     else:
-        times = np.concatenate(stamps) if stamps else np.zeros(0, np.int64)
-        if np.all(times[1:] >= times[:-1]):  # in order already: what the stable sort keeps
-            return None, given
-        return np.argsort(times, kind='stable'), given
+        return _stable_order(stamps), given
     try:
         rows = _sqlite_rows_from_pages(file, topic)
     except SqlitePagesUnavailableError:
@@ -224,6 +227,13 @@ def _sqlite_file_batches(file: Path, topic: str, rows_per_batch: int):
         yield MessageBatch(rows.timestamps[part], rows.data, rows.offsets[part],
                            rows.lengths[part])
     return None, int(rows.timestamps.size)
+
+
+def _stable_order(stamps: list[np.ndarray]) -> np.ndarray | None:
+    """The stable sort of the concatenated timestamps; None when they are in order already
+    (what the sort would keep)."""
+    times = np.concatenate(stamps) if stamps else np.zeros(0, np.int64)
+    return None if np.all(times[1:] >= times[:-1]) else np.argsort(times, kind='stable')
 
 
 def _sqlite_messages_table(file: Path, topic: str) -> tuple[int, list[str], list[int]]:
@@ -269,20 +279,29 @@ def _sqlite_rows_from_pages(file: Path, topic: str):
                                offsets=table.offsets[order], lengths=table.lengths[order])
 
 
-def _sqlite_batches_through_apsw(file: Path, topic: str,
-                                 rows_per_batch: int) -> Iterator[MessageBatch]:
-    """Batches of rows through apsw (about twice as fast per row as the sqlite3 module)."""
+def _sqlite_batches_through_apsw(file: Path, topic: str, rows_per_batch: int, *,
+                                 in_rowid_order_after: int | None = None
+                                 ) -> Iterator[MessageBatch]:
+    """Batches of rows through apsw (about twice as fast per row as the sqlite3 module), in
+    rosbags' order, or in rowid order from the row after the first ``in_rowid_order_after``
+    of the topic."""
     import apsw
 
     # rosbags' own query (same plan, hence the same order of equal timestamps).
     query = ('SELECT messages.timestamp, messages.data FROM messages JOIN topics ON '
              'messages.topic_id=topics.id WHERE topics.name = ? ORDER BY timestamp')
+    arguments: tuple = (topic,)
+    if in_rowid_order_after is not None:
+        query = ('SELECT messages.timestamp, messages.data FROM messages JOIN topics ON '
+                 'messages.topic_id=topics.id WHERE topics.name = ? ORDER BY messages.id '
+                 'LIMIT -1 OFFSET ?')
+        arguments = (topic, in_rowid_order_after)
     try:
         connection = apsw.Connection(str(file), flags=apsw.SQLITE_OPEN_READONLY)
     except apsw.Error as error:
         raise BulkReadUnavailableError(str(error)) from None
     try:
-        cursor = connection.execute(query, (topic,))
+        cursor = connection.execute(query, arguments)
         while rows := list(itertools.islice(cursor, rows_per_batch)):
             stamps, datas = zip(*rows, strict=True)
             joined = b''.join(datas)  # TypeError for a NULL or text value: not a message
