@@ -419,9 +419,59 @@ class _FilePlan:
     channel_ids: np.ndarray  # every channel of the file (a message record names one of them)
 
 
-def _message_index(data: np.ndarray, chunk: _ChunkIndex,
-                   channel: int) -> tuple[np.ndarray, np.ndarray]:
-    """Record starts (in the chunk's records, file order) and log times of a channel."""
+def _message_indexes(data: np.ndarray,
+                     pairs: list[tuple[_ChunkIndex, int]]) -> list[tuple | None]:
+    """:func:`_message_index` of many (chunk, channel) pairs, their entries checked and
+    converted together (a few whole-file operations instead of a dozen per chunk): for each
+    pair ``(record starts, log times)``, or None where its index is damaged."""
+    raws: list[bytes | None] = []
+    for chunk, channel in pairs:
+        try:
+            raws.append(_message_index_bytes(data, chunk, channel))
+        except (BulkReadUnavailableError, ValueError, struct.error, IndexError):
+            raws.append(None)
+    sizes = np.array([0 if raw is None else len(raw) // 16 for raw in raws], np.int64)
+    ends = np.cumsum(sizes)
+    firsts = ends - sizes
+    entries = np.frombuffer(b''.join(raw for raw in raws if raw is not None),
+                            '<u8').reshape(-1, 2)
+    times, offsets = entries[:, 0], entries[:, 1]
+    full = np.flatnonzero(sizes > 0)
+    highest_offset = np.zeros(len(pairs), np.uint64)
+    earliest = np.zeros(len(pairs), np.uint64)
+    latest = np.zeros(len(pairs), np.uint64)
+    if full.size:
+        highest_offset[full] = np.maximum.reduceat(offsets, firsts[full])
+        earliest[full] = np.minimum.reduceat(times, firsts[full])
+        latest[full] = np.maximum.reduceat(times, firsts[full])
+    # Backward steps of the offsets inside each pair's entries (not across two pairs).
+    backward = np.zeros(offsets.size, np.int64)
+    backward[1:] = offsets[1:] < offsets[:-1]
+    backward[firsts[full]] = 0
+    backward_before = np.concatenate(([0], np.cumsum(backward)))
+    unsorted = backward_before[ends] - backward_before[firsts]
+    starts_all, times_all = offsets.astype(np.int64), times.astype(np.int64)
+    found: list[tuple | None] = []
+    for i, ((chunk, _channel), raw) in enumerate(zip(pairs, raws, strict=True)):
+        if raw is None:
+            found.append(None)
+            continue
+        if sizes[i] and (int(highest_offset[i]) > chunk.uncompressed_size - _MESSAGE_HEAD
+                         or int(earliest[i]) < chunk.start_time
+                         or int(latest[i]) > chunk.end_time):
+            found.append(None)  # a damaged index would send the reader to wrong places
+            continue
+        part = slice(int(firsts[i]), int(ends[i]))
+        if unsorted[i]:  # as written, nearly never: record starts in file order
+            by_position = np.argsort(offsets[part], kind='stable')
+            found.append((starts_all[part][by_position], times_all[part][by_position]))
+        else:
+            found.append((starts_all[part], times_all[part]))
+    return found
+
+
+def _message_index_bytes(data: np.ndarray, chunk: _ChunkIndex, channel: int) -> bytes:
+    """The (log time, offset) entries of a channel's message index record, as bytes."""
     index_at = chunk.index_offsets[channel]
     head = bytes(data[index_at:index_at + 15])  # bytes: struct on a memory map is slow
     if len(head) < 15 or head[0] != _OP_MESSAGE_INDEX \
@@ -431,20 +481,10 @@ def _message_index(data: np.ndarray, chunk: _ChunkIndex,
     count_bytes = struct.unpack_from('<I', head, 11)[0]
     if record_length != 2 + 4 + count_bytes or count_bytes % 16:
         raise BulkReadUnavailableError('a message index is damaged')
-    # (time, offset) pairs, copied out of the map: aligned numbers are faster to work on.
-    entries = np.frombuffer(bytes(data[index_at + 15:index_at + 15 + count_bytes]),
-                            '<u8').reshape(-1, 2)
-    times, offsets = entries[:, 0], entries[:, 1]
-    # A damaged index would send the reader to wrong places: every entry must point inside
-    # the chunk and carry a log time inside the chunk's span.
-    if offsets.size and (int(offsets.max()) > chunk.uncompressed_size - _MESSAGE_HEAD
-                         or int(times.min()) < chunk.start_time
-                         or int(times.max()) > chunk.end_time):
-        raise BulkReadUnavailableError('a message index does not fit its chunk')
-    if not (offsets[1:] >= offsets[:-1]).all():  # as written, nearly always: no sort
-        by_position = np.argsort(offsets, kind='stable')
-        times, offsets = times[by_position], offsets[by_position]
-    return offsets.astype(np.int64), times.astype(np.int64)
+    raw = bytes(data[index_at + 15:index_at + 15 + count_bytes])
+    if len(raw) != count_bytes:
+        raise BulkReadUnavailableError('a message index is cut short by the end of the file')
+    return raw
 
 
 def _walked_message_index(data: np.ndarray, chunk: _ChunkIndex, channels: list[int]):
@@ -481,12 +521,16 @@ def _mcap_plan(file: Path, topic: str) -> _FilePlan:
         channels, chunks = _mcap_summary(data)
         wanted = [identifier for identifier, name in channels.items() if name == topic]
         plans, keys = [], []
-        for chunk in sorted(chunks, key=lambda c: c.start_offset):
+        in_order = sorted(chunks, key=lambda c: c.start_offset)
+        pairs = [(chunk, c) for chunk in in_order for c in wanted if c in chunk.index_offsets]
+        indexes = iter(_message_indexes(data, pairs))
+        for chunk in in_order:
             present = [c for c in wanted if c in chunk.index_offsets]
-            try:
-                entries = [(c, *_message_index(data, chunk, c)) for c in present]
-            except (BulkReadUnavailableError, ValueError, struct.error, IndexError):
+            found = [next(indexes) for _c in present]
+            if any(index is None for index in found):
                 entries = _walked_message_index(data, chunk, present)
+            else:
+                entries = [(c, *index) for c, index in zip(present, found, strict=True)]
             entries = [entry for entry in entries if entry[1].size]
             if entries:
                 plans.append(_ChunkPlan(chunk, entries))
