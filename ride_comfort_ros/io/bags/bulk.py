@@ -421,7 +421,7 @@ class _FilePlan:
 
 def _message_indexes(data: np.ndarray,
                      pairs: list[tuple[_ChunkIndex, int]]) -> list[tuple | None]:
-    """:func:`_message_index` of many (chunk, channel) pairs, their entries checked and
+    """The message indexes of many (chunk, channel) pairs, their entries checked and
     converted together (a few whole-file operations instead of a dozen per chunk): for each
     pair ``(record starts, log times)``, or None where its index is damaged."""
     raws: list[bytes | None] = []
@@ -435,7 +435,8 @@ def _message_indexes(data: np.ndarray,
     firsts = ends - sizes
     entries = np.frombuffer(b''.join(raw for raw in raws if raw is not None),
                             '<u8').reshape(-1, 2)
-    times, offsets = entries[:, 0], entries[:, 1]
+    columns = np.ascontiguousarray(entries.T)  # one pass: times, then offsets
+    times, offsets = columns
     full = np.flatnonzero(sizes > 0)
     highest_offset = np.zeros(len(pairs), np.uint64)
     earliest = np.zeros(len(pairs), np.uint64)
@@ -445,12 +446,14 @@ def _message_indexes(data: np.ndarray,
         earliest[full] = np.minimum.reduceat(times, firsts[full])
         latest[full] = np.maximum.reduceat(times, firsts[full])
     # Backward steps of the offsets inside each pair's entries (not across two pairs).
-    backward = np.zeros(offsets.size, np.int64)
+    backward = np.zeros(offsets.size, bool)
     backward[1:] = offsets[1:] < offsets[:-1]
-    backward[firsts[full]] = 0
-    backward_before = np.concatenate(([0], np.cumsum(backward)))
-    unsorted = backward_before[ends] - backward_before[firsts]
-    starts_all, times_all = offsets.astype(np.int64), times.astype(np.int64)
+    backward[firsts[full]] = False
+    unsorted = np.zeros(len(pairs), np.int64)
+    if backward.any():  # as written, nearly never: record starts in file order
+        backward_before = np.concatenate(([0], np.cumsum(backward)))
+        unsorted = backward_before[ends] - backward_before[firsts]
+    times_all, starts_all = columns.view(np.int64)  # the bits of astype(np.int64)
     found: list[tuple | None] = []
     for i, ((chunk, _channel), raw) in enumerate(zip(pairs, raws, strict=True)):
         if raw is None:
@@ -462,7 +465,7 @@ def _message_indexes(data: np.ndarray,
             found.append(None)  # a damaged index would send the reader to wrong places
             continue
         part = slice(int(firsts[i]), int(ends[i]))
-        if unsorted[i]:  # as written, nearly never: record starts in file order
+        if unsorted[i]:
             by_position = np.argsort(offsets[part], kind='stable')
             found.append((starts_all[part][by_position], times_all[part][by_position]))
         else:
@@ -517,7 +520,7 @@ def _mcap_plan(file: Path, topic: str) -> _FilePlan:
     """Pass 1, from the summary and message indexes only: where every message is, and in
     which order rosbags yields them (by log time; ties by chunk, then place in the chunk)."""
     try:
-        data = np.memmap(file, np.uint8, mode='r')
+        data = np.memmap(file, np.uint8, mode='r').view(np.ndarray)  # plain slicing: faster
         channels, chunks = _mcap_summary(data)
         wanted = [identifier for identifier, name in channels.items() if name == topic]
         plans, keys = [], []
