@@ -75,6 +75,13 @@ def _rosbags_read(path: Path, limit: int) -> tuple[np.ndarray, np.ndarray]:
     return np.array(stamps), np.array(accel)
 
 
+def _crc_module() -> str:
+    """Which CRC-32 checks the chunks: ISA-L's (optional, about 3x as fast) or zlib's."""
+    from ride_comfort_ros.io.bags import bulk
+
+    return 'isal' if bulk._crc32.__module__.startswith('isal') else 'zlib'
+
+
 def run() -> list[Row]:
     folder = Path(tempfile.mkdtemp(prefix='ride_comfort_bench_bags_'))
     rows = []
@@ -102,11 +109,12 @@ def run() -> list[Row]:
                             one_by_one, 'sim s / wall s', baseline=baseline,
                             ratio=speed_ratio(one_by_one, baseline), ratio_text='speed-up',
                             note=f'{storage}: the reader without its bulk path'))
+            crc = f', chunk CRC-32 by {_crc_module()}' if storage == 'mcap' else ''
             rows.append(Row(f'bag {storage}: read_imu_bag + evaluate_record', figure,
                             'sim s / wall s', GOAL, baseline, speed_ratio(figure, baseline),
                             'speed-up',
-                            note=f'{storage}: {n} messages; read_imu_bag {read_s:.2f} s '
-                                 f'({n / read_s:.0f} msg/s), evaluate_record '
+                            note=f'{storage}: {n} messages; read_imu_bag {read_s:.3f} s '
+                                 f'({n / read_s:.0f} msg/s{crc}), evaluate_record '
                                  f'{evaluate_s:.2f} s'))
     finally:
         shutil.rmtree(folder, ignore_errors=True)

@@ -37,6 +37,7 @@ _GYRO_COV_DIAGONAL = [16, 20, 24]
 _ACCEL = slice(25, 28)
 _ACCEL_COV_DIAGONAL = [28, 32, 36]
 _FRAME_START = 16  # raw offset of the first frame_id character (4 header + 12 body)
+IMU_MIN_BYTES = _FRAME_START + _IMU_DOUBLES_BYTES  # no Imu message of this layout is shorter
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -225,8 +226,10 @@ class ImuDecodeTarget:
     names seen so far (numbered in the order the decoders meet them).
 
     Decoding every batch of a topic into one target of the topic's size leaves nothing to
-    concatenate afterwards. Rows that no decoder fills keep the marks of a message that is
-    not decodable: stamp 0, NaN vectors, frame index -1.
+    concatenate afterwards. A ``filled`` target (the default) starts with every row marked
+    as a message that is not decodable (stamp 0, NaN vectors, frame index -1), which is what
+    a row keeps when no decoder can take its message; without, :meth:`decode` marks the rows
+    of a batch before decoding them in any other way than whole.
     """
 
     def __init__(self, count: int, *, filled: bool = True):

@@ -26,6 +26,7 @@ import numpy as np
 
 from ride_comfort_ros.io.bags.bulk import BulkReadUnavailableError, MessageBatch, bulk_read
 from ride_comfort_ros.io.bags.codec import (
+    IMU_MIN_BYTES,
     DecodedImu,
     ImuDecodeTarget,
     _decode_float64,
@@ -115,12 +116,14 @@ def _read_decoded_imu(layout: _BagLayout, topic: str, status: _StreamStatus,
 
 
 def _most_imu_messages(layout: _BagLayout) -> int:
-    """How many Imu messages (312 bytes or more each) the storage files have room for."""
-    return sum(file.stat().st_size for file in layout.files) // 312
+    """How many Imu messages the storage files have room for (a bound for metadata.yaml's
+    count, which a broken file may give as anything)."""
+    return sum(file.stat().st_size for file in layout.files) // IMU_MIN_BYTES
 
 
 def _decode_intact_into(batch: MessageBatch, target: ImuDecodeTarget, first_row: int) -> None:
-    """:func:`_decoded_intact`, written into ``target`` from ``first_row`` on."""
+    """A batch decoded into ``target`` from row ``first_row`` on; messages with damaged
+    bytes are not decoded and not decodable."""
     if batch.intact is None:
         target.decode(batch.buffer, batch.offsets, batch.lengths, first_row=first_row,
                       step=batch.step, grid=batch.grid)
