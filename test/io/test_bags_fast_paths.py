@@ -9,7 +9,8 @@ vectors and frames of every message must be the same bits, in the same order. Th
 made to sit at the edges of those paths: frame ids from 0 to 25 characters (one word, two,
 three with the last overlapping), one character changed in one message, big-endian messages,
 rowids and timestamps whose integers grow longer (pages of other shapes), topics
-interleaved, timestamps out of order, leaves out of file order, blocks of a single page.
+interleaved, timestamps out of order, leaves out of file order, blocks of two pages, messages
+on overflow pages after the first blocks, a damaged leaf page, a bag split in two files.
 """
 
 import shutil
@@ -20,6 +21,7 @@ import pytest
 from rosbags.rosbag2 import Reader, StoragePlugin
 from rosbags.rosbag2 import Writer as RosbagsWriter
 from rosbags.typesys import Stores, get_typestore
+import yaml
 
 from ride_comfort_ros.io import bags
 from ride_comfort_ros.io.bags import bulk, codec, sqlite_pages
@@ -337,6 +339,38 @@ def test_a_damaged_page_after_the_first_block_reads_as_message_by_message(tmp_pa
     assert np.array_equal(read.receive_ns, one_by_one.receive_ns)
     assert np.array_equal(read.decoded.stamp_ns, one_by_one.decoded.stamp_ns)
     assert np.array_equal(bits(read.decoded.accel), bits(one_by_one.decoded.accel))
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_a_bag_split_in_two_files_reads_as_through_the_general_paths(tmp_path, monkeypatch,
+                                                                     storage):
+    # A bag as `ros2 bag record --max-bag-size` leaves it: two storage files, one after the
+    # other in metadata.yaml; the second with receive times out of order.
+    suffix = '.mcap' if storage == 'mcap' else '.db3'
+    first = write_bag(tmp_path / 'a', storage, samples(3000, seed=12, start_s=1000))
+    late = samples(3000, seed=13, start_s=1015)
+    late = [(receive - (30 * PERIOD_NS if i % 37 == 5 else 0), raw)
+            for i, (receive, raw) in enumerate(late)]
+    second = write_bag(tmp_path / 'b', storage, late)
+    bag = tmp_path / 'bag'
+    bag.mkdir()
+    for name, source in (('bag_0', first), ('bag_1', second)):
+        shutil.copy(next(source.glob('*' + suffix)), bag / (name + suffix))
+    metadata = yaml.safe_load((first / 'metadata.yaml').read_text())
+    info = metadata['rosbag2_bagfile_information']
+    info['relative_file_paths'] = ['bag_0' + suffix, 'bag_1' + suffix]
+    info['files'] = [dict(info['files'][0], path='bag_0' + suffix),
+                     dict(info['files'][0], path='bag_1' + suffix, message_count=3000)]
+    info['message_count'] = 6000
+    info['topics_with_message_count'][0]['message_count'] = 6000
+    (bag / 'metadata.yaml').write_text(yaml.safe_dump(metadata))
+    fast = bags.read_imu_bag(bag)
+    assert fast.n_samples == 6000 and fast.problems.expected_count == 6000
+    without_fast_paths(monkeypatch)
+    assert_same_record(fast, bags.read_imu_bag(bag))
+    if storage == 'sqlite3':
+        through_sqlite(monkeypatch)
+        assert_same_record(fast, bags.read_imu_bag(bag))
 
 
 def test_cells_decoded_by_shape_equal_the_general_decoder(tmp_path):
