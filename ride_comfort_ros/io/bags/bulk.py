@@ -46,13 +46,14 @@ try:  # ISA-L's CRC-32 (the same checksum as zlib's, about 3x as fast), when it 
 except ImportError:  # pragma: no cover - depends on the environment
     _crc32 = zlib.crc32
 
-from ride_comfort_ros.io.bags.codec import _column, _rows_of
+from ride_comfort_ros.io.bags.codec import MessageGrid, _column, _fixed_step, _rows_of, _strided
 from ride_comfort_ros.io.bags.common import MAX_RECEIVE_NS
 from ride_comfort_ros.io.bags.layout import _BagLayout
 from ride_comfort_ros.io.bags.recovery import _DECOMPRESSORS, _MCAP_MAGIC
 from ride_comfort_ros.io.bags.sqlite_pages import (
     SqlitePagesUnavailableError,
     read_messages_table,
+    read_table_blocks,
 )
 
 
@@ -70,6 +71,8 @@ class MessageBatch:
     offsets: np.ndarray  # int64 (n,)
     lengths: np.ndarray  # int64 (n,)
     intact: np.ndarray | None = None  # bool (n,): False for bytes that are damaged; None: all
+    step: int | None = None  # when known: message i starts at offsets[0] + i * step
+    grid: MessageGrid | None = None  # when known: the messages lie in that grid, in order
 
     @property
     def count(self) -> int:
@@ -104,6 +107,7 @@ class BulkRead:
     batches: Iterator[MessageBatch]
     order: np.ndarray | None
     damage: list[DamageFound] = dataclasses.field(default_factory=list)
+    count: int | None = None  # messages the batches hold together, when known beforehand
 
 
 def bulk_read(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> BulkRead:
@@ -120,8 +124,9 @@ def bulk_read(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> BulkRea
     if not all(file.is_file() for file in layout.files):
         raise BulkReadUnavailableError('a storage file is missing')
     if layout.storage != 'mcap':
-        return BulkRead(_checked(_sqlite_batches(file, topic, rows_per_batch)
-                                 for file in layout.files), None)
+        bulk = BulkRead(iter(()), None)
+        bulk.batches = _checked([_sqlite_batches(layout.files, topic, rows_per_batch, bulk)])
+        return bulk
     plans = [_mcap_plan(file, topic) for file in layout.files]
     orders, count = [], 0
     for plan in plans:
@@ -131,7 +136,7 @@ def bulk_read(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> BulkRea
     needs_order = any(plan.order is not None for plan in plans)
     damage: list[DamageFound] = []
     return BulkRead(_checked(_mcap_batches(plan, damage) for plan in plans),
-                    np.concatenate(orders) if needs_order else None, damage)
+                    np.concatenate(orders) if needs_order else None, damage, count)
 
 
 def _checked(sources) -> Iterator[MessageBatch]:
@@ -164,22 +169,75 @@ def bulk_batches(layout: _BagLayout, topic: str, *, rows_per_batch: int) -> list
 
 # -- sqlite3 ---------------------------------------------------------------------------------
 
-def _sqlite_batches(file: Path, topic: str, rows_per_batch: int) -> Iterator[MessageBatch]:
-    """Batches of ``rows_per_batch`` rows in rosbags' order (``ORDER BY timestamp``; equal
-    timestamps in row order, as its index scan gives them): from the file's pages when they
-    are laid out as expected, else through apsw."""
+def _sqlite_batches(files, topic: str, rows_per_batch: int,
+                    bulk: BulkRead) -> Iterator[MessageBatch]:
+    """The batches of every storage file, one after the other; when those of a file came in
+    rowid order and its timestamps do not rise throughout, ``bulk.order`` is set (once all
+    are given) to what puts them in rosbags' order."""
+    orders, count, needs_order = [], 0, False
+    for file in files:
+        order, found = yield from _sqlite_file_batches(file, topic, rows_per_batch)
+        orders.append(count + (np.arange(found) if order is None else order))
+        needs_order |= order is not None
+        count += found
+    if needs_order:
+        bulk.order = np.concatenate(orders)
+
+
+def _sqlite_file_batches(file: Path, topic: str, rows_per_batch: int):
+    """Batches of one file in rosbags' order (``ORDER BY timestamp``; equal timestamps in row
+    order, as its index scan gives them), or in rowid order with the stable sort that gives
+    rosbags' order returned: ``(order or None, messages)``.
+
+    The pages are read block by block (:func:`read_table_blocks`) when the table's leaves
+    lie in file order, else all at once from a memory map (:func:`read_messages_table`),
+    else the rows come through apsw. Rows that a block's pages do not give as expected (a
+    message on overflow pages, say, of a topic that began later) come through apsw from
+    there on, still in rowid order."""
+    given = 0
+    stamps = []
+    try:
+        root, columns, ids = _sqlite_messages_table(file, topic)
+        for rows in read_table_blocks(file, root, columns, ids):
+            if rows.timestamps.size:
+                stamps.append(rows.timestamps)
+                given += rows.timestamps.size
+                yield MessageBatch(rows.timestamps, rows.data, rows.offsets, rows.lengths,
+                                   grid=rows.grid)
+    except SqlitePagesUnavailableError:
+        if given:
+            for batch in _sqlite_batches_through_apsw(file, topic, rows_per_batch,
+                                                      in_rowid_order_after=given):
+                stamps.append(batch.receive_ns)
+                given += batch.count
+                yield batch
+            return _stable_order(stamps), given
+    else:
+        return _stable_order(stamps), given
     try:
         rows = _sqlite_rows_from_pages(file, topic)
     except SqlitePagesUnavailableError:
-        yield from _sqlite_batches_through_apsw(file, topic, rows_per_batch)
-        return
+        found = 0
+        for batch in _sqlite_batches_through_apsw(file, topic, rows_per_batch):
+            found += batch.count
+            yield batch
+        return None, found
     for start in range(0, rows.timestamps.size, rows_per_batch):
         part = slice(start, start + rows_per_batch)
         yield MessageBatch(rows.timestamps[part], rows.data, rows.offsets[part],
                            rows.lengths[part])
+    return None, int(rows.timestamps.size)
 
 
-def _sqlite_rows_from_pages(file: Path, topic: str):
+def _stable_order(stamps: list[np.ndarray]) -> np.ndarray | None:
+    """The stable sort of the concatenated timestamps; None when they are in order already
+    (what the sort would keep)."""
+    times = np.concatenate(stamps) if stamps else np.zeros(0, np.int64)
+    return None if np.all(times[1:] >= times[:-1]) else np.argsort(times, kind='stable')
+
+
+def _sqlite_messages_table(file: Path, topic: str) -> tuple[int, list[str], list[int]]:
+    """The messages table's root page and columns, and the ids of ``topic`` (through apsw)."""
     import apsw
 
     try:
@@ -198,7 +256,13 @@ def _sqlite_rows_from_pages(file: Path, topic: str):
         connection.close()
     if len(roots) != 1:
         raise SqlitePagesUnavailableError('no messages table')
-    table = read_messages_table(file, int(roots[0][0]), columns)
+    return int(roots[0][0]), columns, ids
+
+
+def _sqlite_rows_from_pages(file: Path, topic: str):
+    """The rows of ``topic`` from the file's memory-mapped pages in rosbags' order."""
+    root, columns, ids = _sqlite_messages_table(file, topic)
+    table = read_messages_table(file, root, columns)
     of_topic = np.isin(table.topic_ids, ids)
     every_row = bool(of_topic.all())
     wanted = None if every_row else np.flatnonzero(of_topic)
@@ -215,20 +279,29 @@ def _sqlite_rows_from_pages(file: Path, topic: str):
                                offsets=table.offsets[order], lengths=table.lengths[order])
 
 
-def _sqlite_batches_through_apsw(file: Path, topic: str,
-                                 rows_per_batch: int) -> Iterator[MessageBatch]:
-    """Batches of rows through apsw (about twice as fast per row as the sqlite3 module)."""
+def _sqlite_batches_through_apsw(file: Path, topic: str, rows_per_batch: int, *,
+                                 in_rowid_order_after: int | None = None
+                                 ) -> Iterator[MessageBatch]:
+    """Batches of rows through apsw (about twice as fast per row as the sqlite3 module), in
+    rosbags' order, or in rowid order from the row after the first ``in_rowid_order_after``
+    of the topic."""
     import apsw
 
     # rosbags' own query (same plan, hence the same order of equal timestamps).
     query = ('SELECT messages.timestamp, messages.data FROM messages JOIN topics ON '
              'messages.topic_id=topics.id WHERE topics.name = ? ORDER BY timestamp')
+    arguments: tuple = (topic,)
+    if in_rowid_order_after is not None:
+        query = ('SELECT messages.timestamp, messages.data FROM messages JOIN topics ON '
+                 'messages.topic_id=topics.id WHERE topics.name = ? ORDER BY messages.id '
+                 'LIMIT -1 OFFSET ?')
+        arguments = (topic, in_rowid_order_after)
     try:
         connection = apsw.Connection(str(file), flags=apsw.SQLITE_OPEN_READONLY)
     except apsw.Error as error:
         raise BulkReadUnavailableError(str(error)) from None
     try:
-        cursor = connection.execute(query, (topic,))
+        cursor = connection.execute(query, arguments)
         while rows := list(itertools.islice(cursor, rows_per_batch)):
             stamps, datas = zip(*rows, strict=True)
             joined = b''.join(datas)  # TypeError for a NULL or text value: not a message
@@ -293,12 +366,25 @@ def _mcap_summary(data: np.ndarray) -> tuple[dict[int, str], list[_ChunkIndex]]:
     summary_start = struct.unpack_from('<Q', data, footer + 9)[0]
     if summary_start == 0 or summary_start >= footer:
         raise BulkReadUnavailableError('no summary section')
+    # Parsed from a copy in bytes: struct and slicing on a memory map cost more per call.
+    section = bytes(data[summary_start:footer])
+    try:
+        channels, chunks, end = _summary_records(section)
+    except (struct.error, IndexError):
+        raise BulkReadUnavailableError('the summary section is damaged') from None
+    if end != len(section):
+        raise BulkReadUnavailableError('the summary runs past the footer')
+    return channels, chunks
+
+
+def _summary_records(section: bytes) -> tuple[dict[int, str], list[_ChunkIndex], int]:
+    """Channels and chunk indexes of the summary section's records, and where they end."""
     channels: dict[int, str] = {}
     chunks: list[_ChunkIndex] = []
-    position = summary_start
-    while position < footer:
-        opcode, length = data[position], struct.unpack_from('<Q', data, position + 1)[0]
-        body = _Cursor(data, position + 9)
+    position = 0
+    while position < len(section):
+        opcode, length = section[position], struct.unpack_from('<Q', section, position + 1)[0]
+        body = _Cursor(section, position + 9)
         if opcode == _OP_CHANNEL:
             identifier, _schema = body.take('<HH')
             channels[identifier] = body.string()
@@ -315,9 +401,7 @@ def _mcap_summary(data: np.ndarray) -> tuple[dict[int, str], list[_ChunkIndex]]:
             chunks.append(_ChunkIndex(start_time, end_time, start_offset, offsets, compression,
                                       compressed, uncompressed))
         position += 9 + length
-    if position != footer:
-        raise BulkReadUnavailableError('the summary runs past the footer')
-    return channels, chunks
+    return channels, chunks, position
 
 
 @dataclasses.dataclass
@@ -335,28 +419,75 @@ class _FilePlan:
     channel_ids: np.ndarray  # every channel of the file (a message record names one of them)
 
 
-def _message_index(data: np.ndarray, chunk: _ChunkIndex,
-                   channel: int) -> tuple[np.ndarray, np.ndarray]:
-    """Record starts (in the chunk's records, file order) and log times of a channel."""
+def _message_indexes(data: np.ndarray,
+                     pairs: list[tuple[_ChunkIndex, int]]) -> list[tuple | None]:
+    """The message indexes of many (chunk, channel) pairs, their entries checked and
+    converted together (a few whole-file operations instead of a dozen per chunk): for each
+    pair ``(record starts, log times)``, or None where its index is damaged."""
+    raws: list[bytes | None] = []
+    for chunk, channel in pairs:
+        try:
+            raws.append(_message_index_bytes(data, chunk, channel))
+        except (BulkReadUnavailableError, ValueError, struct.error, IndexError):
+            raws.append(None)
+    sizes = np.array([0 if raw is None else len(raw) // 16 for raw in raws], np.int64)
+    ends = np.cumsum(sizes)
+    firsts = ends - sizes
+    entries = np.frombuffer(b''.join(raw for raw in raws if raw is not None),
+                            '<u8').reshape(-1, 2)
+    columns = np.ascontiguousarray(entries.T)  # one pass: times, then offsets
+    times, offsets = columns
+    full = np.flatnonzero(sizes > 0)
+    highest_offset = np.zeros(len(pairs), np.uint64)
+    earliest = np.zeros(len(pairs), np.uint64)
+    latest = np.zeros(len(pairs), np.uint64)
+    if full.size:
+        highest_offset[full] = np.maximum.reduceat(offsets, firsts[full])
+        earliest[full] = np.minimum.reduceat(times, firsts[full])
+        latest[full] = np.maximum.reduceat(times, firsts[full])
+    # Backward steps of the offsets inside each pair's entries (not across two pairs).
+    backward = np.zeros(offsets.size, bool)
+    backward[1:] = offsets[1:] < offsets[:-1]
+    backward[firsts[full]] = False
+    unsorted = np.zeros(len(pairs), np.int64)
+    if backward.any():  # as written, nearly never: record starts in file order
+        backward_before = np.concatenate(([0], np.cumsum(backward)))
+        unsorted = backward_before[ends] - backward_before[firsts]
+    times_all, starts_all = columns.view(np.int64)  # the bits of astype(np.int64)
+    found: list[tuple | None] = []
+    for i, ((chunk, _channel), raw) in enumerate(zip(pairs, raws, strict=True)):
+        if raw is None:
+            found.append(None)
+            continue
+        if sizes[i] and (int(highest_offset[i]) > chunk.uncompressed_size - _MESSAGE_HEAD
+                         or int(earliest[i]) < chunk.start_time
+                         or int(latest[i]) > chunk.end_time):
+            found.append(None)  # a damaged index would send the reader to wrong places
+            continue
+        part = slice(int(firsts[i]), int(ends[i]))
+        if unsorted[i]:
+            by_position = np.argsort(offsets[part], kind='stable')
+            found.append((starts_all[part][by_position], times_all[part][by_position]))
+        else:
+            found.append((starts_all[part], times_all[part]))
+    return found
+
+
+def _message_index_bytes(data: np.ndarray, chunk: _ChunkIndex, channel: int) -> bytes:
+    """The (log time, offset) entries of a channel's message index record, as bytes."""
     index_at = chunk.index_offsets[channel]
-    if data[index_at] != _OP_MESSAGE_INDEX \
-            or struct.unpack_from('<H', data, index_at + 9)[0] != channel:
+    head = bytes(data[index_at:index_at + 15])  # bytes: struct on a memory map is slow
+    if len(head) < 15 or head[0] != _OP_MESSAGE_INDEX \
+            or struct.unpack_from('<H', head, 9)[0] != channel:
         raise BulkReadUnavailableError('a message index is not where its chunk index says')
-    record_length = struct.unpack_from('<Q', data, index_at + 1)[0]
-    count_bytes = struct.unpack_from('<I', data, index_at + 11)[0]
+    record_length = struct.unpack_from('<Q', head, 1)[0]
+    count_bytes = struct.unpack_from('<I', head, 11)[0]
     if record_length != 2 + 4 + count_bytes or count_bytes % 16:
         raise BulkReadUnavailableError('a message index is damaged')
-    entries = np.frombuffer(data[index_at + 15:index_at + 15 + count_bytes],
-                            np.dtype([('time', '<u8'), ('offset', '<u8')]))
-    # A damaged index would send the reader to wrong places: every entry must point inside
-    # the chunk and carry a log time inside the chunk's span.
-    if np.any(entries['offset'] > chunk.uncompressed_size - _MESSAGE_HEAD) \
-            or np.any(entries['time'] < chunk.start_time) \
-            or np.any(entries['time'] > chunk.end_time):
-        raise BulkReadUnavailableError('a message index does not fit its chunk')
-    by_position = np.argsort(entries['offset'], kind='stable')
-    return (entries['offset'][by_position].astype(np.int64),
-            entries['time'][by_position].astype(np.int64))
+    raw = bytes(data[index_at + 15:index_at + 15 + count_bytes])
+    if len(raw) != count_bytes:
+        raise BulkReadUnavailableError('a message index is cut short by the end of the file')
+    return raw
 
 
 def _walked_message_index(data: np.ndarray, chunk: _ChunkIndex, channels: list[int]):
@@ -389,16 +520,20 @@ def _mcap_plan(file: Path, topic: str) -> _FilePlan:
     """Pass 1, from the summary and message indexes only: where every message is, and in
     which order rosbags yields them (by log time; ties by chunk, then place in the chunk)."""
     try:
-        data = np.memmap(file, np.uint8, mode='r')
+        data = np.memmap(file, np.uint8, mode='r').view(np.ndarray)  # plain slicing: faster
         channels, chunks = _mcap_summary(data)
         wanted = [identifier for identifier, name in channels.items() if name == topic]
         plans, keys = [], []
-        for chunk in sorted(chunks, key=lambda c: c.start_offset):
+        in_order = sorted(chunks, key=lambda c: c.start_offset)
+        pairs = [(chunk, c) for chunk in in_order for c in wanted if c in chunk.index_offsets]
+        indexes = iter(_message_indexes(data, pairs))
+        for chunk in in_order:
             present = [c for c in wanted if c in chunk.index_offsets]
-            try:
-                entries = [(c, *_message_index(data, chunk, c)) for c in present]
-            except (BulkReadUnavailableError, ValueError, struct.error, IndexError):
+            found = [next(indexes) for _c in present]
+            if any(index is None for index in found):
                 entries = _walked_message_index(data, chunk, present)
+            else:
+                entries = [(c, *index) for c, index in zip(present, found, strict=True)]
             entries = [entry for entry in entries if entry[1].size]
             if entries:
                 plans.append(_ChunkPlan(chunk, entries))
@@ -418,12 +553,10 @@ def _mcap_plan(file: Path, topic: str) -> _FilePlan:
 
 def _out_of_order(keys) -> bool:
     """True unless log times rise (ties allowed) through every chunk and across chunks."""
-    last = -1
-    for times, _chunk, _starts in keys:
-        if times[0] < last or np.any(np.diff(times) < 0):
-            return True
-        last = int(times[-1])
-    return False
+    if not keys:
+        return False
+    times = np.concatenate([k[0] for k in keys])
+    return not bool((times[1:] >= times[:-1]).all())
 
 
 def _plain_records_at(chunk: _ChunkIndex) -> int:
@@ -506,6 +639,30 @@ def _records_match_index(records: np.ndarray, starts: np.ndarray, times: np.ndar
     return matches, np.where(matches, record_lengths, 0)
 
 
+def _fixed_step_records(records: np.ndarray, starts: np.ndarray, times: np.ndarray,
+                        channel: int) -> tuple[int, int] | None:
+    """``(step, record length)`` for the usual chunk, where :func:`_records_match_index`
+    would find every record matching, all of one length and at a fixed step -- checked on
+    strided views of the records (no gather, a handful of whole-chunk comparisons); None for
+    any other chunk, which the general check then takes."""
+    step = _fixed_step(starts)
+    count = starts.size
+    if step is None or (count > 1 and step < _MESSAGE_HEAD):
+        return None
+    first, last = int(starts[0]), int(starts[-1])
+    if first < 0 or last + _MESSAGE_HEAD > records.size:
+        return None
+    records = records.view(np.ndarray)
+    length = int(records[first + 1:first + 9].view('<u8')[0])
+    if length < 22 or last + 9 + length > records.size \
+            or not (_strided(records, 'u1', first, count, step) == _OP_MESSAGE).all() \
+            or not (_strided(records, '<u8', first + 1, count, step) == length).all() \
+            or not (_strided(records, '<u2', first + 9, count, step) == channel).all() \
+            or not (_strided(records, '<i8', first + 15, count, step) == times).all():
+        return None
+    return step, length
+
+
 def _followed_by_a_record(records: np.ndarray, starts: np.ndarray, lengths: np.ndarray,
                          heads_match: np.ndarray, channel_ids: np.ndarray) -> np.ndarray:
     """Per message record: does the chunk end where it ends, or another valid record begin?
@@ -566,12 +723,21 @@ def _mcap_batches(plan: _FilePlan, damage: list[DamageFound]) -> Iterator[Messag
                     yield _damaged_batch(times)
                 continue
             for channel, starts, times in chunk_plan.channels:
-                intact, lengths = _records_match_index(records, starts, times, channel)
+                fixed = _fixed_step_records(records, starts, times, channel)
+                if fixed is not None and has_crc:  # the usual chunk: nothing more to check
+                    yield MessageBatch(times, records, starts + _MESSAGE_HEAD,
+                                       np.full(starts.size, fixed[1] - 22), step=fixed[0])
+                    continue
+                if fixed is not None:  # every record matches: one length, a fixed step
+                    intact, lengths = np.ones(starts.size, bool), np.full(starts.size, fixed[1])
+                else:
+                    intact, lengths = _records_match_index(records, starts, times, channel)
                 if not has_crc:
                     intact = intact & _followed_by_a_record(records, starts, lengths, intact,
                                                             plan.channel_ids)
                 if intact.all():
-                    yield MessageBatch(times, records, starts + _MESSAGE_HEAD, lengths - 22)
+                    yield MessageBatch(times, records, starts + _MESSAGE_HEAD, lengths - 22,
+                                       step=None if fixed is None else fixed[0])
                     continue
                 reason = f'{where}: message records do not match the index' if has_crc else \
                     f'{where}: message records damaged (no CRC: checked against the index)'

@@ -37,6 +37,7 @@ _GYRO_COV_DIAGONAL = [16, 20, 24]
 _ACCEL = slice(25, 28)
 _ACCEL_COV_DIAGONAL = [28, 32, 36]
 _FRAME_START = 16  # raw offset of the first frame_id character (4 header + 12 body)
+IMU_MIN_BYTES = _FRAME_START + _IMU_DOUBLES_BYTES  # no Imu message of this layout is shorter
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -175,7 +176,7 @@ def decode_imu_cdr(raw_messages: Sequence[bytes]) -> DecodedImu:
         One row per message, in the order given.
     """
     count = len(raw_messages)
-    decoded = _EmptyDecoded(count)
+    decoded = ImuDecodeTarget(count)
     lengths = np.fromiter(map(len, raw_messages), np.int64, count)
     leftovers: list[int] = []
     sizes = np.unique(lengths)
@@ -195,10 +196,11 @@ def decode_imu_buffer(buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarr
     """Decode Imu messages that lie in one byte buffer, without a bytes object per message.
 
     Message ``i`` is ``buffer[offsets[i]:offsets[i] + lengths[i]]``. Messages of one length
-    are decoded together as the rows of an (n, length) array: a strided view of ``buffer``
-    when they follow each other at a fixed step (the usual case: a storage file or chunk of
-    one topic), else a gathered copy. What the bulk decoder cannot take goes one by one
-    through the rosbags deserializer, which gives the same numbers for what both decode.
+    at a fixed step (the usual case: a storage file or chunk of one topic) are decoded field
+    by field from strided views of ``buffer``; otherwise the messages of one length are
+    decoded together as the rows of an (n, length) array, a strided view or a gathered copy.
+    What the bulk decoders cannot take goes one by one through the rosbags deserializer,
+    which gives the same numbers for what both decode.
 
     Parameters
     ----------
@@ -214,39 +216,276 @@ def decode_imu_buffer(buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarr
     DecodedImu
         One row per message, in the order given.
     """
-    count = offsets.size
-    decoded = _EmptyDecoded(count)
-    leftovers: list[int] = []
-    one_size = count > 0 and bool((lengths == lengths[0]).all())  # the usual case: no sort
-    for size in (lengths[:1] if one_size else np.unique(lengths)):
-        rows = np.arange(count) if one_size else np.flatnonzero(lengths == size)
-        block = _rows_of(buffer, offsets if one_size else offsets[rows], int(size))
-        leftovers.extend(_decode_same_size(block, rows, int(size), decoded))
-    for row in sorted(leftovers):
-        start = int(offsets[row])
-        raw = fallback(row) if fallback is not None \
-            else buffer[start:start + int(lengths[row])].tobytes()
-        _decode_one_slowly(raw, row, decoded)
+    decoded = ImuDecodeTarget(offsets.size, filled=False)  # decode() fills what it must
+    decoded.decode(buffer, offsets, lengths, fallback=fallback)
     return decoded.finish()
 
 
-class _EmptyDecoded:
-    """Arrays being filled by the decoders, with the frame names seen so far."""
+class ImuDecodeTarget:
+    """Arrays that decoded Imu messages are written into, batch after batch, with the frame
+    names seen so far (numbered in the order the decoders meet them).
 
-    def __init__(self, count: int):
-        self.stamp_ns = np.zeros(count, np.int64)
-        self.accel = np.full((count, 3), np.nan)
-        self.gyro = np.full((count, 3), np.nan)
-        self.frame_index = np.full(count, -1, np.intp)
-        self.decodable = np.zeros(count, bool)
+    Decoding every batch of a topic into one target of the topic's size leaves nothing to
+    concatenate afterwards. A ``filled`` target (the default) starts with every row marked
+    as a message that is not decodable (stamp 0, NaN vectors, frame index -1), which is what
+    a row keeps when no decoder can take its message; without, :meth:`decode` marks the rows
+    of a batch before decoding them in any other way than whole.
+    """
+
+    def __init__(self, count: int, *, filled: bool = True):
+        self.stamp_ns = np.empty(count, np.int64)
+        self.accel = np.empty((count, 3))
+        self.gyro = np.empty((count, 3))
+        self.frame_index = np.empty(count, np.intp)
+        self.decodable = np.empty(count, bool)
         self.frames: dict[str, int] = {}
+        if filled:
+            self.fill(slice(None))
+
+    def fill(self, rows) -> None:
+        """Mark ``rows`` (a slice or indexes) as not decodable. A target made with
+        ``filled=False`` leaves this to :meth:`decode` (a batch that the fixed-layout decoder
+        writes whole needs none: a pass over the arrays saved), and to the caller for rows
+        that no batch decodes."""
+        self.stamp_ns[rows] = 0
+        self.accel[rows] = np.nan
+        self.gyro[rows] = np.nan
+        self.frame_index[rows] = -1
+        self.decodable[rows] = False
 
     def frame_number(self, name: str) -> int:
         return self.frames.setdefault(name, len(self.frames))
 
-    def finish(self) -> DecodedImu:
-        return DecodedImu(self.stamp_ns, self.accel, self.gyro, self.frame_index,
-                          tuple(self.frames), self.decodable)
+    def reserve(self, count: int) -> None:
+        """Room for at least ``count`` rows (the rows held are kept; the arrays grow by at
+        least half, so a topic found larger than announced costs few copies)."""
+        held = self.stamp_ns.size
+        if count <= held:
+            return
+        size = max(count, held + held // 2)
+
+        def grown(array: np.ndarray) -> np.ndarray:
+            larger = np.empty((size, *array.shape[1:]), array.dtype)
+            larger[:held] = array
+            return larger
+
+        self.stamp_ns, self.accel, self.gyro, self.frame_index, self.decodable = (
+            grown(self.stamp_ns), grown(self.accel), grown(self.gyro), grown(self.frame_index),
+            grown(self.decodable))
+
+    def finish(self, count: int | None = None) -> DecodedImu:
+        """The decoded rows (the first ``count``, default: all)."""
+        rows = slice(None) if count is None or count == self.stamp_ns.size else slice(count)
+        return DecodedImu(self.stamp_ns[rows], self.accel[rows], self.gyro[rows],
+                          self.frame_index[rows], tuple(self.frames), self.decodable[rows])
+
+    def decode(self, buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, *,
+               first_row: int = 0, rows: np.ndarray | None = None, step: int | None = None,
+               grid: MessageGrid | None = None, fallback=None) -> None:
+        """Decode the messages of :func:`decode_imu_buffer` into the rows ``rows`` (one per
+        message), or ``first_row``, ``first_row + 1``, ... when ``rows`` is None. ``step``:
+        the offsets are known to be ``offsets[0] + i * step`` (not checked again); ``grid``:
+        they are known to lie in that grid, in its order (checked to lie in the buffer)."""
+        count = offsets.size
+        if count == 0:
+            return
+        one_size = bool((lengths == lengths[0]).all())  # the usual case: no sort
+        block = None
+        if one_size:
+            size = int(lengths[0])
+            step = _fixed_step(offsets) if step is None and grid is None else step
+            if step is None and grid is None:  # scattered: gathered as a block
+                block = _rows_of(buffer, offsets, size)
+            if rows is None and (
+                    _decode_fixed_layout(buffer, offsets, size, self, first_row, step,
+                                         grid=grid)
+                    if block is None else  # the block's rows lie one after the other
+                    _decode_fixed_layout(block.reshape(-1), np.zeros(1, np.int64), size, self,
+                                         first_row, size, count=count)):
+                return
+        targets = np.arange(first_row, first_row + count) if rows is None else rows
+        self.fill(targets if rows is not None else slice(first_row, first_row + count))
+        leftovers: list[int] = []
+        for size in (lengths[:1] if one_size else np.unique(lengths)):
+            local = np.arange(count) if one_size else np.flatnonzero(lengths == size)
+            if block is None:
+                block = _rows_of(buffer, offsets if one_size else offsets[local], int(size))
+            leftovers.extend(_decode_same_size(block, targets[local], int(size), self))
+            block = None
+        if not leftovers:
+            return
+        local_of = {target: i for i, target in enumerate(targets.tolist())}
+        for row in sorted(leftovers):
+            i = local_of[row]
+            start = int(offsets[i])
+            raw = fallback(i) if fallback is not None \
+                else buffer[start:start + int(lengths[i])].tobytes()
+            _decode_one_slowly(raw, row, self)
+
+
+def _fixed_step(offsets: np.ndarray) -> int | None:
+    """The step between consecutive offsets when it is one positive number (0 for a single
+    offset), else None."""
+    if offsets.size == 1:
+        return 0
+    step = int(offsets[1] - offsets[0])
+    if step <= 0 or int(offsets[-1] - offsets[0]) != step * (offsets.size - 1):
+        return None
+    return step if bool((np.diff(offsets) == step).all()) else None
+
+
+def _strided(buffer: np.ndarray, dtype, start: int, count: int, step: int,
+             columns: int = 0) -> np.ndarray:
+    """``count`` values of ``dtype`` at bytes ``start``, ``start + step``, ... of a 1-D uint8
+    buffer (``columns`` > 0: that many consecutive values a row, an (n, columns) view)."""
+    dtype = np.dtype(dtype)
+    if columns:
+        return np.ndarray((count, columns), dtype, buffer, start, (step, dtype.itemsize))
+    return np.ndarray((count,), dtype, buffer, start, (step,))
+
+
+_NATIVE_F8 = np.dtype('<f8') == np.dtype(np.float64)  # a little-endian host: bytes as they are
+_VECTOR_BYTES = np.dtype((np.void, 24))  # one Vector3: x, y, z
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class MessageGrid:
+    """Messages laid out as a grid in a buffer: message ``i * per_row + k`` of a batch starts
+    at ``start + rows[i] * row_step + k * step`` (the cells of SQLite leaf pages: ``rows``
+    the leaf pages among the pages of a block read at once, ``step`` the spacing of their
+    cells, negative: a page's cells are stored from its end down)."""
+
+    start: int
+    rows: np.ndarray  # int64 (n_rows,), rising
+    row_step: int
+    per_row: int
+    step: int
+
+
+class _MessageRows:
+    """One field (a number of one dtype at one byte of the message) of every message of a
+    batch at a fixed step or in a grid, as a 1-D array in batch order: a strided view, or
+    for a grid a copy of the rows of one."""
+
+    def __init__(self, buffer: np.ndarray, start: int, count: int, step: int,
+                 grid: MessageGrid | None = None):
+        self.buffer, self.start, self.count, self.step, self.grid = (buffer, start, count,
+                                                                    step, grid)
+
+    @classmethod
+    def checked(cls, buffer: np.ndarray, offsets: np.ndarray, size: int, step: int | None,
+                count: int | None, grid: MessageGrid | None) -> _MessageRows | None:
+        """The rows, or None when they are not at one step (or not in the grid) inside the
+        buffer. ``count``: the messages when ``offsets`` holds only the first (then ``step``
+        apart); ``step``: known to be the offsets' step (not checked again)."""
+        if grid is not None:
+            rows = grid.rows
+            last_row = int(rows[-1]) if rows.size else -1
+            lowest = grid.start + min(0, (grid.per_row - 1) * grid.step)
+            highest = grid.start + last_row * grid.row_step + max(0, (grid.per_row - 1)
+                                                                  * grid.step)
+            if rows.size == 0 or int(rows[0]) < 0 or lowest < 0 \
+                    or highest + size > buffer.size or abs(grid.step) < size \
+                    or grid.row_step < size:
+                return None
+            return cls(buffer, grid.start + int(rows[0]) * grid.row_step,
+                       rows.size * grid.per_row, grid.step, grid)
+        count = offsets.size if count is None else count
+        step = 0 if count == 1 else _fixed_step(offsets) if step is None else step
+        start = int(offsets[0])
+        if step is None or (count > 1 and step < size) or start < 0 \
+                or start + step * (count - 1) + size > buffer.size:
+            return None
+        return cls(buffer, start, count, step)
+
+    def field(self, dtype, at: int) -> np.ndarray:
+        grid = self.grid
+        if grid is None:
+            return _strided(self.buffer, dtype, self.start + at, self.count, self.step)
+        dtype = np.dtype(dtype)
+        rows = grid.rows
+        span = int(rows[-1]) + 1
+        table = np.ndarray((span, grid.per_row), dtype, self.buffer, grid.start + at,
+                           (grid.row_step, grid.step))
+        dense = np.empty((span, grid.per_row), dtype)
+        dense[...] = table  # a strided copy; rows picked out of it go a row (memcpy) at a time
+        if span == rows.size:  # no other page between
+            return dense.reshape(-1)
+        return dense.view(np.uint8).reshape(span, -1)[rows].view(dtype).reshape(-1)
+
+    def copy_into(self, destination: np.ndarray, dtype, at: int) -> None:
+        """``destination[:] = self.field(dtype, at)``, in one copy where the rows allow."""
+        grid = self.grid
+        if grid is not None and int(grid.rows[-1]) == grid.rows.size - 1 \
+                and int(grid.rows[0]) == 0:
+            destination.reshape(grid.rows.size, grid.per_row)[...] = np.ndarray(
+                (grid.rows.size, grid.per_row), dtype, self.buffer, grid.start + at,
+                (grid.row_step, grid.step))
+        else:
+            destination[...] = self.field(dtype, at)
+
+
+def _decode_fixed_layout(buffer: np.ndarray, offsets: np.ndarray, size: int,
+                         out: ImuDecodeTarget, first_row: int, step: int | None,
+                         count: int | None = None, grid: MessageGrid | None = None) -> bool:
+    """The usual batch decoded field by field from strided views, without a copy of the
+    messages: little-endian messages of one size at a fixed step (or in a grid), all with the
+    first one's frame_id (length field, characters and NUL). The numbers and checks are those
+    of :func:`_decode_uniform` (bytes compared as words); False, nothing written, for any
+    other batch. ``count``: the number of messages when ``offsets`` holds only the first
+    offset (its rows then known to be ``step`` apart)."""
+    doubles_at = size - _IMU_DOUBLES_BYTES
+    if doubles_at < _FRAME_START or (doubles_at - 4) % 8 or not isinstance(buffer, np.ndarray) \
+            or buffer.ndim != 1 or buffer.strides != (1,) or buffer.dtype != np.uint8:
+        return False
+    buffer = buffer.view(np.ndarray)  # a memory map's own slicing is slow per call
+    rows = _MessageRows.checked(buffer, offsets, size, step, count, grid)
+    if rows is None:
+        return False
+    count = rows.count
+    first = buffer[rows.start:rows.start + size]
+    string_length = int(first[12:16].view('<u4')[0])
+    frame_end = _FRAME_START + string_length  # one past the NUL
+    if first[0] != 0 or first[1] != 1 or string_length < 1 \
+            or 4 + _align8(12 + string_length) != doubles_at or first[frame_end - 1] != 0:
+        return False
+    if count > 1 and not ((rows.field('<u2', 0) == 0x0100).all()
+                          and _bytes_equal_first(rows, 12, frame_end)):
+        return False  # not all CDR_LE (bytes 0, 1), or another frame_id somewhere
+    target = slice(first_row, first_row + count)
+    stamps = out.stamp_ns[target]
+    np.multiply(rows.field('<i4', 4), NS_PER_S, out=stamps, dtype=np.int64)
+    stamps += rows.field('<u4', 8)
+    for destination, field in ((out.gyro, _GYRO), (out.accel, _ACCEL)):
+        at = doubles_at + 8 * field.start
+        if _NATIVE_F8:  # the 24 bytes of a row copied as one item: about twice as fast
+            rows.copy_into(destination.view(_VECTOR_BYTES).reshape(-1)[target], _VECTOR_BYTES,
+                           at)
+        else:  # pragma: no cover - big-endian hosts
+            for axis in range(3):
+                destination[target, axis] = rows.field('<f8', at + 8 * axis)
+    out.frame_index[target] = out.frame_number(_frame_text(first[_FRAME_START:frame_end - 1]))
+    out.decodable[target] = True
+    return True
+
+
+def _bytes_equal_first(rows: _MessageRows, begin: int, end: int) -> bool:
+    """Are bytes ``begin:end`` of every message those of the first? Compared as 8-byte
+    words, the last one overlapping the one before, or masked when the span is shorter than
+    a word; the messages must hold 8 bytes from ``begin``."""
+    span = end - begin
+    if span < 8:
+        words = rows.field('<u8', begin)
+        mask = np.uint64((1 << (8 * span)) - 1)
+        return bool(((words & mask) == (words[0] & mask)).all())
+    places = list(range(begin, end - 8 + 1, 8))
+    if places[-1] != end - 8:
+        places.append(end - 8)
+    for place in places:
+        words = rows.field('<u8', place)
+        if not (words == words[0]).all():
+            return False
+    return True
 
 
 def _rows_of(buffer: np.ndarray, starts: np.ndarray, size: int) -> np.ndarray:
@@ -271,7 +510,7 @@ def _rows_of(buffer: np.ndarray, starts: np.ndarray, size: int) -> np.ndarray:
     return windows[starts]
 
 
-def _decode_same_size(block: np.ndarray, rows: np.ndarray, size: int, out: _EmptyDecoded):
+def _decode_same_size(block: np.ndarray, rows: np.ndarray, size: int, out: ImuDecodeTarget):
     """Bulk-decode the messages ``rows`` (rows of ``block``, all ``size`` bytes long) of
     either byte order; return the row numbers it cannot decode."""
     doubles_at = size - _IMU_DOUBLES_BYTES
@@ -290,7 +529,7 @@ def _decode_same_size(block: np.ndarray, rows: np.ndarray, size: int, out: _Empt
 
 
 def _decode_one_order(block: np.ndarray, rows: np.ndarray, size: int, order: str,
-                      out: _EmptyDecoded) -> list[int]:
+                      out: ImuDecodeTarget) -> list[int]:
     if _decode_uniform(block, rows, size, order, out):
         return []
     doubles_at = size - _IMU_DOUBLES_BYTES
@@ -325,7 +564,7 @@ def _decode_one_order(block: np.ndarray, rows: np.ndarray, size: int, order: str
 
 
 def _decode_uniform(block: np.ndarray, rows: np.ndarray, size: int, order: str,
-                    out: _EmptyDecoded) -> bool:
+                    out: ImuDecodeTarget) -> bool:
     """The usual block, decoded with fewer passes over it: every row carries the first row's
     frame_id (length field, characters, NUL), and that row has the layout. The numbers are
     those of the general path of :func:`_decode_one_order`; False (nothing written) for any
@@ -365,7 +604,7 @@ def _frame_text(characters: np.ndarray) -> str:
     return characters.tobytes().decode('utf-8', 'replace')
 
 
-def _decode_one_slowly(raw: bytes, row: int, out: _EmptyDecoded) -> None:
+def _decode_one_slowly(raw: bytes, row: int, out: ImuDecodeTarget) -> None:
     from rosbags.serde import SerdeError
 
     try:

@@ -26,9 +26,10 @@ import numpy as np
 
 from ride_comfort_ros.io.bags.bulk import BulkReadUnavailableError, MessageBatch, bulk_read
 from ride_comfort_ros.io.bags.codec import (
+    IMU_MIN_BYTES,
     DecodedImu,
+    ImuDecodeTarget,
     _decode_float64,
-    decode_imu_buffer,
     decode_imu_cdr,
 )
 from ride_comfort_ros.io.bags.common import FLOAT64_TYPE, IMU_TYPE, NS_PER_S
@@ -83,46 +84,54 @@ class _RawImu:
 def _read_decoded_imu(layout: _BagLayout, topic: str, status: _StreamStatus,
                       progress: ProgressCallback | None, expected: int | None) -> _RawImu:
     """The topic's messages decoded: in bulk from an intact bag, else message by message."""
-    receive_parts, decoded_parts, intact_parts = [], [], []
+    receive_parts, intact_parts = [], []
     done = 0
     try:
         bulk = bulk_read(layout, topic, rows_per_batch=READ_BATCH)
+        # One target for the whole topic, nothing to join afterwards: sized by the index,
+        # else by metadata.yaml (no more than the files can hold), grown when too small.
+        whole = ImuDecodeTarget(bulk.count if bulk.count is not None
+                                else min(expected or 0, _most_imu_messages(layout)),
+                                filled=False)
         for batch in bulk.batches:  # each decoded before the next reuses its buffer
+            whole.reserve(done + batch.count)
+            _decode_intact_into(batch, whole, done)
             receive_parts.append(batch.receive_ns)
-            decoded_parts.append(_decoded_intact(batch))
-            intact_parts.append(np.ones(batch.count, bool) if batch.intact is None
-                                else batch.intact)
+            if batch.intact is not None:  # rows with damaged bytes: (first row, intact)
+                intact_parts.append((done, batch.intact))
             done += batch.count
             if progress is not None:
                 progress(done, expected)
     except BulkReadUnavailableError:
         return _read_decoded_imu_one_by_one(layout, topic, status, progress, expected)
     receive = np.concatenate(receive_parts) if receive_parts else np.zeros(0, np.int64)
-    decoded = _concatenate_decoded(decoded_parts)
-    damaged = ~np.concatenate(intact_parts) if intact_parts else np.zeros(0, bool)
+    decoded = whole.finish(done)
+    damaged = np.zeros(done, bool)
+    for first, intact in intact_parts:
+        damaged[first:first + intact.size] = ~intact
     if bulk.order is not None:
         receive, decoded = receive[bulk.order], _reordered(decoded, bulk.order)
         damaged = damaged[bulk.order]
     return _RawImu(receive, decoded, done, damaged, _relative_spans(bulk.damage, receive))
 
 
-def _decoded_intact(batch: MessageBatch) -> DecodedImu:
-    """A batch decoded; messages with damaged bytes are not decoded and not decodable."""
+def _most_imu_messages(layout: _BagLayout) -> int:
+    """How many Imu messages the storage files have room for (a bound for metadata.yaml's
+    count, which a broken file may give as anything)."""
+    return sum(file.stat().st_size for file in layout.files) // IMU_MIN_BYTES
+
+
+def _decode_intact_into(batch: MessageBatch, target: ImuDecodeTarget, first_row: int) -> None:
+    """A batch decoded into ``target`` from row ``first_row`` on; messages with damaged
+    bytes are not decoded and not decodable."""
     if batch.intact is None:
-        return decode_imu_buffer(batch.buffer, batch.offsets, batch.lengths)
+        target.decode(batch.buffer, batch.offsets, batch.lengths, first_row=first_row,
+                      step=batch.step, grid=batch.grid)
+        return
+    target.fill(slice(first_row, first_row + batch.count))  # damaged rows: not decodable
     keep = np.flatnonzero(batch.intact)
-    part = decode_imu_buffer(batch.buffer, batch.offsets[keep], batch.lengths[keep])
-    return DecodedImu(_spread(part.stamp_ns, keep, batch.count, 0),
-                      _spread(part.accel, keep, batch.count, np.nan),
-                      _spread(part.gyro, keep, batch.count, np.nan),
-                      _spread(part.frame_index, keep, batch.count, -1), part.frame_names,
-                      _spread(part.decodable, keep, batch.count, False))
-
-
-def _spread(values: np.ndarray, rows: np.ndarray, count: int, fill) -> np.ndarray:
-    out = np.full((count, *values.shape[1:]), fill, values.dtype)
-    out[rows] = values
-    return out
+    target.decode(batch.buffer, batch.offsets[keep], batch.lengths[keep],
+                  rows=first_row + keep)
 
 
 def _relative_spans(damage, receive: np.ndarray) -> tuple[DamagedSpan, ...]:

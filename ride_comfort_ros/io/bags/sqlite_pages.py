@@ -18,10 +18,13 @@ page, the topic ids), and is the reference the tests compare with, row for row.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 import dataclasses
 from pathlib import Path
 
 import numpy as np
+
+from ride_comfort_ros.io.bags.codec import MessageGrid
 
 _HEADER_BYTES = 100
 _TABLE_INTERIOR, _TABLE_LEAF = 0x05, 0x0D
@@ -44,6 +47,7 @@ class TableRows:
     timestamps: np.ndarray  # int64 (n,)
     offsets: np.ndarray  # int64 (n,)
     lengths: np.ndarray  # int64 (n,)
+    grid: MessageGrid | None = None  # when known: where the messages lie, as a grid
 
 
 def read_messages_table(file: Path, root_page: int, columns: list[str]) -> TableRows:
@@ -52,12 +56,7 @@ def read_messages_table(file: Path, root_page: int, columns: list[str]) -> Table
     ``columns`` are the table's column names in order (``PRAGMA table_info``), checked to be
     rosbag2's.
     """
-    if columns != list(_COLUMNS):
-        raise SqlitePagesUnavailableError(f'messages table has columns {columns}')
-    for suffix in ('-wal', '-journal'):
-        side = file.with_name(file.name + suffix)
-        if side.exists() and side.stat().st_size > 0:
-            raise SqlitePagesUnavailableError(f'{side.name} holds changes not in the file')
+    _check_readable_as_pages(file, columns)
     try:
         data = np.memmap(file, np.uint8, mode='r').view(np.ndarray)  # plain indexing: faster
         page_size, usable = _page_sizes(data)
@@ -67,6 +66,188 @@ def read_messages_table(file: Path, root_page: int, columns: list[str]) -> Table
     except (OSError, ValueError, IndexError, OverflowError) as error:
         # Damaged pages can send any index anywhere; SQLite then says what is wrong.
         raise SqlitePagesUnavailableError(f'unreadable pages ({error})') from None
+
+
+BLOCK_BYTES = 4 * 1024 * 1024  # pages read at once by read_table_blocks: stays in the L3 cache
+
+
+def read_table_blocks(file: Path, root_page: int, columns: list[str],
+                      topic_ids) -> Iterator[TableRows]:
+    """The rows of topics ``topic_ids`` of the messages table, in rowid order, a block of
+    leaf pages at a time: each block's leaves are read one after the other into one reused
+    buffer (``data`` of the rows given, valid until the next block) and decoded there.
+
+    The same rows as :func:`read_messages_table`, for a b-tree whose leaves lie in rowid
+    order in the file (a table written by appending, as rosbag2 and rosbags write it). Reading
+    ``BLOCK_BYTES`` into a buffer that stays in the CPU caches costs less than touching the
+    pages of a memory map: every cell is then near its neighbours in the cache, and no page
+    of the map has to be faulted in. Raises :class:`SqlitePagesUnavailableError` (also from
+    the middle of the iteration, for a block whose pages are not as expected) where
+    :func:`read_messages_table` would, and for leaves out of file order.
+    """
+    _check_readable_as_pages(file, columns)
+    try:
+        data = np.memmap(file, np.uint8, mode='r').view(np.ndarray)
+        page_size, usable = _page_sizes(data)
+        leaves = _leaf_pages_unverified(data, root_page, page_size)
+        file_pages = data.size // page_size
+        del data  # the leaves are read below into the buffer, not through the map
+    except (OSError, ValueError, IndexError, OverflowError) as error:
+        raise SqlitePagesUnavailableError(f'unreadable pages ({error})') from None
+    if leaves.size == 0 or int(leaves.min()) < 2 or int(leaves.max()) > file_pages \
+            or not np.all(leaves[1:] > leaves[:-1]):
+        raise SqlitePagesUnavailableError('the leaves are not in file order')
+    block_pages = max(1, BLOCK_BYTES // page_size)
+    buffer = np.empty(block_pages * page_size, np.uint8)
+    wanted = np.asarray(list(topic_ids), np.int64)
+    with file.open('rb') as handle:
+        for start in range(0, leaves.size, block_pages):
+            block_leaves = leaves[start:start + block_pages]
+            # The leaves one after the other in the buffer, whatever pages lie between them
+            # in the file (the index's, interior ones): one read per run of adjacent pages.
+            breaks = (np.flatnonzero(np.diff(block_leaves) != 1) + 1).tolist()
+            for first, end in zip([0, *breaks], [*breaks, block_leaves.size], strict=True):
+                run = buffer[first * page_size:end * page_size]
+                handle.seek((int(block_leaves[first]) - 1) * page_size)
+                if handle.readinto(memoryview(run)) != run.size:
+                    raise SqlitePagesUnavailableError('the file ends inside the table')
+            yield _rows_of_block(buffer[:block_leaves.size * page_size],
+                                 np.arange(block_leaves.size, dtype=np.int64) * page_size,
+                                 page_size, usable, wanted)
+
+
+def _rows_of_block(block: np.ndarray, bases: np.ndarray, page_size: int, usable: int,
+                   wanted: np.ndarray) -> TableRows:
+    """The rows of topics ``wanted`` in the leaf pages starting at ``bases`` of ``block``."""
+    try:
+        if not np.all(block[bases] == _TABLE_LEAF):
+            raise SqlitePagesUnavailableError('a leaf is not a table leaf page')
+        regular = _rows_of_regular_pages(block, bases, page_size, usable, wanted)
+        if regular is not None:
+            return regular
+        cells, page_ends = _cells_of_pages(block, bases, bases, page_size)
+        rows = _decode_cells_by_shape(block, cells, page_ends, usable)
+        if rows is None:
+            rows = _decode_cells(block, cells, page_ends, usable)
+    except (ValueError, IndexError, OverflowError) as error:
+        raise SqlitePagesUnavailableError(f'unreadable pages ({error})') from None
+    keep = np.isin(rows.topic_ids, wanted)
+    if keep.all():
+        return rows
+    keep = np.flatnonzero(keep)
+    return TableRows(block, rows.topic_ids[keep], rows.timestamps[keep], rows.offsets[keep],
+                     rows.lengths[keep])
+
+
+def _rows_of_regular_pages(block: np.ndarray, bases: np.ndarray, page_size: int, usable: int,
+                           wanted: np.ndarray) -> TableRows | None:
+    """The rows of a block whose leaf pages are all alike, as a table written by appending
+    rows of one size leaves them: every page holds ``m`` cells at the same places, ``c``
+    bytes apart from the same first one down, every cell of one shape (one topic, one width
+    of rowid and timestamp). Checked and read on strided views over the block's pages
+    (:class:`~ride_comfort_ros.io.bags.codec.MessageGrid`, which the rows carry on to the
+    Imu decoder), with the outcome of :func:`_decode_cells_by_shape` for these cells; None
+    for any other block."""
+    counts = _be_u16(block, bases + 3)
+    per_page = int(counts[0])
+    if per_page < 2 or not (counts == per_page).all():
+        return None
+    first_base = int(bases[0])
+    pages = (bases - first_base) // page_size
+    span = int(pages[-1]) + 1
+    if first_base + span * page_size > block.size:
+        return None
+
+    def field(dtype, at: int, step: int) -> np.ndarray:
+        table = np.ndarray((span, per_page), dtype, block, first_base + at, (page_size, step))
+        return table.reshape(-1) if span == pages.size else table[pages].reshape(-1)
+
+    pointers = field('>u2', 8, 2).reshape(-1, per_page).astype(np.int64)
+    top = int(pointers[0, 0])
+    spacing = top - int(pointers[0, 1])
+    lowest = top - (per_page - 1) * spacing
+    if spacing <= 0 or lowest < 8 + 2 * per_page or top + 40 > page_size \
+            or not (pointers == top - spacing * np.arange(per_page)).all():
+        return None
+    shape = _cell_shape(block, first_base + top, usable)
+    if shape is None:
+        return None
+    _payload, rowid_bytes = _one_varint(bytes(block[first_base + top:first_base + top + 16]),
+                                        shape.payload_bytes)
+    record = shape.payload_bytes + rowid_bytes
+    topic_at = record + shape.header_bytes
+    stamp_at = topic_at + shape.topic_size
+    data_at = stamp_at + shape.stamp_size
+    if rowid_bytes == 9 or top + data_at + shape.data_size > page_size:
+        return None
+
+    def cells(dtype, at: int) -> np.ndarray:
+        return field(dtype, top + at, -spacing)
+
+    if not ((_low_bytes(cells('<u8', 0), shape.payload_bytes) == shape.payload_key).all()
+            and (_low_bytes(cells('<u8', shape.payload_bytes), rowid_bytes)
+                 & np.uint64(_rowid_mask(rowid_bytes))
+                 == np.uint64(_rowid_stops(rowid_bytes))).all()
+            and (_low_bytes(cells('<u8', record), shape.header_bytes)
+                 == shape.header_key).all()):
+        return None
+    count = pages.size * per_page
+    topic_ids = _grid_be_values(cells, topic_at, shape.topic_size, shape.topic_constant,
+                                count)
+    if not np.isin(topic_ids, wanted).all():
+        return None
+    timestamps = _grid_be_values(cells, stamp_at, shape.stamp_size, shape.stamp_constant,
+                                 count)
+    offsets = ((bases + top + data_at)[:, None]
+               - spacing * np.arange(per_page)).reshape(-1)
+    return TableRows(block, topic_ids, timestamps, offsets,
+                     np.full(count, shape.data_size, np.int64),
+                     MessageGrid(first_base + top + data_at, pages, page_size, per_page,
+                                 -spacing))
+
+
+def _rowid_mask(length: int) -> int:
+    """The high bits of a varint's ``length`` bytes, as a little-endian integer."""
+    return int.from_bytes(b'\x80' * length, 'little')
+
+
+def _rowid_stops(length: int) -> int:
+    """The high bits a varint of ``length`` bytes (up to 8) has: set in all but its last."""
+    return int.from_bytes(b'\x80' * (length - 1) + b'\x00', 'little')
+
+
+def _grid_be_values(cells, at: int, size: int, constant: int, count: int) -> np.ndarray:
+    """:func:`_be_values` of every cell of a grid (``cells(dtype, at)``)."""
+    if size == 0:
+        return np.full(count, constant, np.int64)
+    values = cells('>i8', at + size - 8).astype(np.int64)
+    shift = 64 - 8 * size
+    return (values << shift) >> shift if shift else values
+
+
+def _leaf_pages_unverified(data: np.ndarray, root: int, page_size: int) -> np.ndarray:
+    """:func:`_leaf_pages_by_level` that reads the kind of only the first page of the last
+    level (a b-tree is balanced: its children are all leaves or all interior pages); the
+    kinds of the others are checked where their pages are read."""
+    level = np.array([root], np.int64)
+    total = 0
+    while True:
+        if _page_kind(data, level[:1], page_size)[0] == _TABLE_LEAF:
+            return level
+        total += level.size
+        if not np.all(_page_kind(data, level, page_size) == _TABLE_INTERIOR) \
+                or total > data.size // page_size:
+            raise SqlitePagesUnavailableError('the b-tree is not plain')
+        level = _children(data, level, page_size)
+
+
+def _check_readable_as_pages(file: Path, columns: list[str]) -> None:
+    if columns != list(_COLUMNS):
+        raise SqlitePagesUnavailableError(f'messages table has columns {columns}')
+    for suffix in ('-wal', '-journal'):
+        side = file.with_name(file.name + suffix)
+        if side.exists() and side.stat().st_size > 0:
+            raise SqlitePagesUnavailableError(f'{side.name} holds changes not in the file')
 
 
 def _page_sizes(data: np.ndarray) -> tuple[int, int]:
@@ -173,8 +354,14 @@ def _page_kind(data: np.ndarray, pages: np.ndarray, page_size: int) -> np.ndarra
 def _leaf_cells(data: np.ndarray, leaves: np.ndarray,
                 page_size: int) -> tuple[np.ndarray, np.ndarray]:
     """File offsets of every cell of the leaf pages, in key order, and of their pages' ends."""
-    bases = (leaves - 1) * page_size
-    heads = _page_heads(data, leaves, page_size)
+    return _cells_of_pages(data, (leaves - 1) * page_size, _page_heads(data, leaves, page_size),
+                           page_size)
+
+
+def _cells_of_pages(data: np.ndarray, bases: np.ndarray, heads: np.ndarray,
+                    page_size: int) -> tuple[np.ndarray, np.ndarray]:
+    """Offsets in ``data`` of every cell of the leaf pages starting at ``bases`` (b-tree
+    headers at ``heads``), in key order, and of their pages' ends."""
     counts = _be_u16(data, heads + 3)
     first = np.repeat(np.cumsum(counts) - counts, counts)
     slot = np.arange(first.size) - first
@@ -193,6 +380,138 @@ def _decode_cells(data: np.ndarray, cells: np.ndarray, page_ends: np.ndarray,
     else, and whenever that copy does not give a row, from the file itself."""
     rows = _decoded_from_cell_heads(data, cells, page_ends, usable)
     return _decode_cells_in(data, cells, page_ends, usable) if rows is None else rows
+
+
+_TEMPLATES = 4  # cell shapes tried per block before the general decoder takes the rest
+_HIGH_BITS = np.uint64(0x8080808080808080)
+
+
+@dataclasses.dataclass(frozen=True)
+class _CellShape:
+    """Where the fields of a cell lie, from one cell: the payload's varint (its bytes taken
+    as they are), the rowid's varint length aside, and the record header, equal in every
+    cell of this shape; the topic id, timestamp and message follow at fixed places."""
+
+    payload_bytes: int  # length of the payload's varint
+    payload_key: int  # those bytes as a little-endian integer
+    header_bytes: int  # record header, with its own size byte
+    header_key: int
+    topic_size: int  # bytes of the topic id's integer (0: the constant of its serial type)
+    topic_constant: int
+    stamp_size: int
+    stamp_constant: int
+    data_size: int
+
+
+def _cell_shape(data: np.ndarray, cell: int, usable: int) -> _CellShape | None:
+    """The shape of the cell at ``cell`` when it is a row the general decoder takes (a
+    header of at most 8 bytes, rosbag2's four columns, the payload on the page), else None."""
+    head = bytes(data[cell:cell + 32])
+    payload, payload_bytes = _one_varint(head, 0)
+    _rowid, rowid_bytes = _one_varint(head, payload_bytes)
+    record = payload_bytes + rowid_bytes
+    if record >= len(head) or payload > usable - 35:
+        return None
+    header_size = head[record]
+    if not 0 < header_size <= 8 or record + header_size > len(head):
+        return None
+    serials = _one_header(head[record:record + header_size])
+    if min(serials) < 0:
+        return None
+    sizes = _value_sizes(np.array(serials, np.int64)).tolist()
+    id_type, topic_type, stamp_type, data_type = serials
+    integer = (1, 2, 3, 4, 5, 6, 8, 9)
+    if id_type != 0 or data_type < 12 or data_type % 2 or topic_type not in integer \
+            or stamp_type not in integer or header_size + sum(sizes) != payload:
+        return None
+    return _CellShape(payload_bytes, int.from_bytes(head[:payload_bytes], 'little'),
+                      header_size,
+                      int.from_bytes(head[record:record + header_size], 'little'),
+                      sizes[1], int(topic_type == 9), sizes[2], int(stamp_type == 9),
+                      sizes[3])
+
+
+def _one_varint(head: bytes, at: int) -> tuple[int, int]:
+    """An SQLite varint of ``head`` at ``at``: (value, bytes); bytes past the end read as 0."""
+    value = 0
+    for i in range(9):
+        byte = head[at + i] if at + i < len(head) else 0
+        if i == 8:
+            return value << 8 | byte, 9
+        value = value << 7 | byte & 0x7F
+        if byte < 0x80:
+            return value, i + 1
+    raise AssertionError('unreachable')  # pragma: no cover
+
+
+def _low_bytes(words: np.ndarray, count: int) -> np.ndarray:
+    return words & np.uint64((1 << (8 * count)) - 1) if count < 8 else words
+
+
+def _decode_cells_by_shape(data: np.ndarray, cells: np.ndarray, page_ends: np.ndarray,
+                           usable: int) -> TableRows | None:
+    """:func:`_decode_cells` for cells that come in a few shapes (a bag's rows: one per
+    topic, and another when the timestamps' or rowids' integers grow longer), each shape
+    checked and read with a handful of whole-array operations instead of a varint at a
+    time; cells of no shape found go through the general decoder. None when the cells do
+    not leave room for the words read (the general decoder then takes all)."""
+    count = cells.size
+    if count == 0 or int(cells.min()) < 8 or int(cells.max()) + 40 > data.size:
+        return None
+    words = np.ndarray((data.size - 7,), '<u8', data, 0, (1,))
+    big_endian = np.ndarray((data.size - 7,), '>i8', data, 0, (1,))
+    topic_ids = np.empty(count, np.int64)
+    timestamps = np.empty(count, np.int64)
+    offsets = np.empty(count, np.int64)
+    lengths = np.empty(count, np.int64)
+    left = np.arange(count)
+    for _ in range(_TEMPLATES):
+        if left.size == 0:
+            break
+        shape = _cell_shape(data, int(cells[left[0]]), usable)
+        if shape is None:
+            break
+        at = cells[left]
+        fits = _low_bytes(words[at], shape.payload_bytes) == shape.payload_key
+        # The rowid's varint: its length is where the first byte without the high bit is.
+        rowid = words[at + shape.payload_bytes]
+        stops = ~rowid & _HIGH_BITS
+        rowid_bytes = (np.bitwise_count((stops & (~stops + np.uint64(1))) - np.uint64(1))
+                       .astype(np.int64) + 1) // 8
+        fits &= stops != 0  # a 9-byte rowid: the general decoder's
+        record = at + shape.payload_bytes + rowid_bytes
+        fits &= _low_bytes(words[record], shape.header_bytes) == shape.header_key
+        topic_at = record + shape.header_bytes
+        stamp_at = topic_at + shape.topic_size
+        data_at = stamp_at + shape.stamp_size
+        fits &= data_at + shape.data_size <= page_ends[left]
+        chosen = left if fits.all() else left[fits]
+        if chosen.size == 0:
+            break
+        if chosen.size != left.size:
+            topic_at, stamp_at, data_at = topic_at[fits], stamp_at[fits], data_at[fits]
+        topic_ids[chosen] = _be_values(big_endian, topic_at, shape.topic_size,
+                                       shape.topic_constant)
+        timestamps[chosen] = _be_values(big_endian, stamp_at, shape.stamp_size,
+                                        shape.stamp_constant)
+        offsets[chosen] = data_at
+        lengths[chosen] = shape.data_size
+        left = left[~fits]
+    if left.size:
+        rest = _decode_cells(data, cells[left], page_ends[left], usable)
+        topic_ids[left], timestamps[left] = rest.topic_ids, rest.timestamps
+        offsets[left], lengths[left] = rest.offsets, rest.lengths
+    return TableRows(data, topic_ids, timestamps, offsets, lengths)
+
+
+def _be_values(big_endian: np.ndarray, at: np.ndarray, size: int, constant: int) -> np.ndarray:
+    """Big-endian two's-complement integers of ``size`` bytes at ``at`` (0 bytes: the
+    constant 0 or 1 of serial types 8 and 9), read as the 8-byte words ending with them."""
+    if size == 0:
+        return np.full(at.size, constant, np.int64)
+    values = big_endian[at + size - 8]
+    shift = 64 - 8 * size
+    return (values << shift) >> shift if shift else values
 
 
 _CELL_HEAD_BYTES = 48  # holds two varints, a record header of 8 and two 8-byte integers
