@@ -40,7 +40,9 @@ def mean_gravity(accel_mps2) -> float:
     """Magnitude of the mean specific-force vector of (n, 3) samples (non-finite rows left
     out); NaN when no row is finite."""
     data = np.asarray(accel_mps2, dtype=float).reshape(-1, 3)
-    finite = data[np.isfinite(data).all(axis=1)]
+    with np.errstate(over='ignore', invalid='ignore'):
+        all_finite = bool(np.isfinite(np.sum(data)))  # one pass, no copy, in the usual case
+    finite = data if all_finite else data[np.isfinite(data).all(axis=1)]
     if not len(finite):
         return float('nan')
     # A corrupt 1e300 makes the norm overflow to inf, which is in no unit's band: the check
