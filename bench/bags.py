@@ -2,7 +2,10 @@
 
 The bag: ``write_imu_bag`` of 30 min of 200 Hz noise around 9.81 m/s² on z (360 000 Imu
 messages), once per storage (MCAP, sqlite3), in a temporary folder. Ours: ``read_imu_bag`` +
-``evaluate_record`` (the ``ride-comfort evaluate`` path). Baseline: rosbags' ``Reader`` with
+``evaluate_record`` (the reading and the evaluation that the goal names). A further row, for
+information, times what ``ride-comfort evaluate`` does with a bag: ``prepare_recording`` (the
+read, the units check and the stream conditioner the node uses: stamps onto a uniform grid,
+gaps filled, implausible values dropped) + ``evaluate_record``. Baseline: rosbags' ``Reader`` with
 ``deserialize_cdr`` per message into the same arrays, then the same ``evaluate_record``; it is
 timed on the first ``BASELINE_MESSAGES`` messages and scaled per message (reading is linear
 in the count), plus the measured evaluation time. A second reference is this package's own
@@ -23,6 +26,7 @@ import numpy as np
 from bench._common import Row, at_least, best_time, speed_ratio
 from ride_comfort_ros.comfort.evaluate import evaluate_record
 from ride_comfort_ros.io.bags import read_imu_bag, write_imu_bag
+from ride_comfort_ros.recordings import prepare_recording
 
 SAMPLE_RATE_HZ = 200.0
 DURATION_S = 1800.0
@@ -116,6 +120,14 @@ def run() -> list[Row]:
                             note=f'{storage}: {n} messages; read_imu_bag {read_s:.3f} s '
                                  f'({n / read_s:.0f} msg/s{crc}), evaluate_record '
                                  f'{evaluate_s:.2f} s'))
+            prepare_s = best_time(lambda p=path: prepare_recording(p), repeats=3)
+            whole_path = DURATION_S / (prepare_s + evaluate_s)
+            rows.append(Row(f'bag {storage}: ride-comfort evaluate (prepare_recording + '
+                            'evaluate_record)', whole_path, 'sim s / wall s',
+                            baseline=baseline, ratio=speed_ratio(whole_path, baseline),
+                            ratio_text='speed-up',
+                            note=f'{storage}: prepare_recording {prepare_s:.3f} s (the read '
+                                 f'{read_s:.3f} s, the rest the stream conditioner)'))
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     return rows
