@@ -40,7 +40,6 @@ from ride_comfort_ros.analysis.errors import AnalysisError
 from ride_comfort_ros.roughness.units import kmh_from_mps, mps_from_kmh
 from ride_comfort_ros.strict_keys import did_you_mean
 from ride_comfort_ros.vehicles.errors import VehicleModelError
-from ride_comfort_ros.vehicles.state_space import N_CHANNELS
 
 # Per point and speed, the values of one analyze (names used by --objective and --constraint).
 POINT_METRICS = ('aw_x', 'aw_y', 'aw_z', 'av', 'sperling_vertical', 'sperling_lateral',
@@ -268,26 +267,35 @@ def evaluate_design(task: DesignTask) -> DesignOutcome:
 
 
 class _ResponseCache:
-    """The specific-force rows of H(f) of one design (f_x, f_y, f_z of every point): a road
-    model's do not depend on the speed, so they are computed once for all speeds; a rail
-    model's (creep damping ~ 1/V) once per speed."""
+    """H(f) of the specific forces of one design (f_x, f_y, f_z of every point, as
+    :func:`~ride_comfort_ros.analysis.frequency.specific_force_response` lays it out): a
+    road model whose matrices do not depend on the speed has one H for all speeds, computed
+    once on the whole grid; a speed-dependent model's (creep or slip damping ~ 1/V) is
+    computed per speed, only where the input has power."""
 
     def __init__(self, model):
         self.model = model
-        self.rows = [p * N_CHANNELS + axis for p in range(len(model.points))
-                     for axis in range(3)]
-        self._road = None
+        self._whole = None
 
-    def at(self, speed_mps: float, f: np.ndarray) -> np.ndarray:
-        from ride_comfort_ros.analysis.frequency import frequency_response
+    def psd(self, speed_mps: float, f: np.ndarray, pairs) -> np.ndarray:
+        """The specific-force PSD (n_points * 3, n_f) on the input ``pairs``."""
+        from ride_comfort_ros.analysis.frequency import (
+            input_weighted_psd,
+            specific_force_psd,
+            specific_force_response,
+        )
 
         if self.model.speed_dependent:
-            return frequency_response(self.model, speed_mps=speed_mps, f_hz=f)[:, self.rows, :]
+            return specific_force_psd(self.model, speed_mps=speed_mps, f_hz=f, pairs=pairs)
         key = _grid_key(f)   # a road model's grid (refined at its modes) is the same at any speed
-        if self._road is None or self._road[0] != key:
-            self._road = (key, frequency_response(self.model, speed_mps=speed_mps,
-                                                  f_hz=f)[:, self.rows, :])
-        return self._road[1]
+        if self._whole is None or self._whole[0] != key:
+            self._whole = (key, specific_force_response(self.model, speed_mps=speed_mps,
+                                                        f_hz=f))
+        spectra = np.zeros((3 * len(self.model.points), f.size))
+        if pairs.active.size:
+            response = self._whole[1][:, :, pairs.active]
+            spectra[:, pairs.active] = input_weighted_psd(response, pairs)
+        return spectra
 
 
 def _grid_key(f: np.ndarray) -> tuple:
@@ -298,20 +306,24 @@ def _grid_key(f: np.ndarray) -> tuple:
 
 
 _INPUT_SPECTRA: collections.OrderedDict = collections.OrderedDict()
-# the least recently used goes first: 32 spectra of the coach (12 inputs) are 150 MB
+# the least recently used goes first: the nonzero terms of 32 spectra of the coach (12
+# inputs) are about 60 MB
 _MAX_CACHED_SPECTRA = 32
 
 
-def _input_csd(profile, contacts, speed_mps: float, f: np.ndarray) -> np.ndarray:
-    """The roughness cross-spectral matrix, kept per worker: it depends on the profile, the
-    contact positions and the speed only, so every design of a study with the same contacts
-    shares it."""
+def _input_pairs(profile, contacts, speed_mps: float, f: np.ndarray):
+    """The roughness cross-spectral matrix's terms (:func:`~ride_comfort_ros.analysis.
+    frequency.input_pairs`), kept per worker: they depend on the profile, the contact
+    positions and the speed only, so every design of a study with the same contacts shares
+    them."""
+    from ride_comfort_ros.analysis.frequency import input_pairs
     from ride_comfort_ros.roughness.cross_spectra import cross_spectral_matrix
 
     key = (repr(profile), tuple(contacts), float(speed_mps), _grid_key(f))
     found = _INPUT_SPECTRA.get(key)
     if found is None:
-        found = cross_spectral_matrix(profile, contacts, speed_mps=speed_mps, f_hz=f)
+        found = input_pairs(cross_spectral_matrix(profile, contacts, speed_mps=speed_mps,
+                                                  f_hz=f))
         _INPUT_SPECTRA[key] = found
         if len(_INPUT_SPECTRA) > _MAX_CACHED_SPECTRA:
             _INPUT_SPECTRA.popitem(last=False)
@@ -327,21 +339,20 @@ def _evaluate_speed(model, profile, speed_kmh: float, responses: _ResponseCache
     The same steps as :func:`~ride_comfort_ros.analysis.frequency.analyze` (the one speed
     check, H, S_yy = H S_r H^H on analyze's grid (refined around lightly damped modes, as
     :func:`~ride_comfort_ros.analysis.frequency.analysis_frequencies` gives it), then the
-    comfort formulas of
-    :func:`~ride_comfort_ros.comfort.evaluate.evaluate_spectra` for a_w, a_v and Wz), with
-    what does not change between speeds and designs computed once: H of a road model, the
-    input spectra, the weighting gains. The band r.m.s. values, which a design comparison
-    does not use, are not computed. test_design checks the values against analyze.
+    comfort formulas of :func:`~ride_comfort_ros.comfort.evaluate.evaluate_spectra` for
+    a_w, a_v and Wz, for every point at once by
+    :func:`~ride_comfort_ros.comfort.spectral.spectral_values`), with what does not change
+    between speeds and designs computed once: H of a road model, the input spectra, the
+    integration weights and Sperling's sliding lines of the grid. The band r.m.s. values,
+    which a design comparison does not use, are not computed. test_design checks the values
+    against analyze.
     """
-    from ride_comfort_ros.analysis.frequency import (
-        analysis_frequencies,
-        default_frequencies,
-        response_psd,
-    )
+    from ride_comfort_ros.analysis.frequency import analysis_frequencies, default_frequencies
     from ride_comfort_ros.analysis.speed import (
         SpeedNotRepresentableError,
         check_speed_representable,
     )
+    from ride_comfort_ros.comfort.spectral import spectral_values
     from ride_comfort_ros.vehicles.stability import classify_modes
 
     speed = mps_from_kmh(speed_kmh)
@@ -354,48 +365,26 @@ def _evaluate_speed(model, profile, speed_kmh: float, responses: _ResponseCache
         status = NOT_REPRESENTABLE if verdict == STABLE else verdict
         return SpeedOutcome(float(speed_kmh), status, message=str(error))
     f = analysis_frequencies(model, speed_mps=speed, f_hz=f)
-    spectra = response_psd(responses.at(speed, f),
-                           _input_csd(profile, model.contacts, speed, f))
-    points = {point.name: _comfort(f, spectra[:, 3 * index:3 * index + 3])
+    spectra = responses.psd(speed, f, _input_pairs(profile, model.contacts, speed, f))
+    values = spectral_values(f, spectra.reshape(len(model.points), 3, f.size))
+    points = {point.name: _point_metrics(values, index)
               for index, point in enumerate(model.points)}
     return SpeedOutcome(float(speed_kmh), STABLE, points)
-
-
-_GAINS: dict = {}
-
-
-def _gain(weighting: str, f: np.ndarray) -> np.ndarray:
-    from ride_comfort_ros.comfort.weighting import analog_power_gain
-
-    key = (weighting, _grid_key(f))
-    if key not in _GAINS:
-        _GAINS[key] = analog_power_gain(weighting, f)
-    return _GAINS[key]
 
 
 def _finite(value) -> float | None:
     return float(value) if value is not None and math.isfinite(value) else None
 
 
-def _comfort(f: np.ndarray, psd: np.ndarray) -> dict:
-    """:data:`POINT_METRICS` of one point from its x, y, z PSD columns ((m/s²)²/Hz), with
-    the default evaluation options, by the formulas of ``evaluate_spectra``."""
-    from ride_comfort_ros.comfort import metrics, sperling
-    from ride_comfort_ros.comfort.evaluate import EvaluationOptions
-
-    options = EvaluationOptions()
-    aw = [_finite(np.sqrt(np.trapezoid(psd[:, i] * _gain(w, f), f)))
-          for i, w in enumerate(options.weightings)]
-    av = None if None in aw else _finite(
-        metrics.vibration_total_value(aw, metrics.k_preset(options.k_preset).k))
-    variant = options.sperling_variant
-    rms = [float(np.sqrt(np.trapezoid(psd[:, i], f))) for i in range(3)]
-    return {'aw_x': aw[0], 'aw_y': aw[1], 'aw_z': aw[2], 'av': av,
-            'sperling_vertical': _finite(sperling.wz_from_psd(f, psd[:, 2], 'vertical',
-                                                        variant=variant)),
-            'sperling_lateral': _finite(sperling.wz_from_psd(f, psd[:, 1], 'lateral',
-                                                       variant=variant)),
-            'rms_x': rms[0], 'rms_y': rms[1], 'rms_z': rms[2]}
+def _point_metrics(values, index: int) -> dict:
+    """:data:`POINT_METRICS` of point ``index`` of a :class:`~ride_comfort_ros.comfort.
+    spectral.SpectralValues`, a value that is not finite as None (as ``evaluate_spectra``)."""
+    aw, rms = values.aw[index], values.rms[index]
+    return {'aw_x': _finite(aw[0]), 'aw_y': _finite(aw[1]), 'aw_z': _finite(aw[2]),
+            'av': _finite(values.av[index]),
+            'sperling_vertical': _finite(values.sperling[index, 0]),
+            'sperling_lateral': _finite(values.sperling[index, 1]),
+            'rms_x': float(rms[0]), 'rms_y': float(rms[1]), 'rms_z': float(rms[2])}
 
 
 def _hunting(model, tolerance_mps: float, cap_kmh: float | None = None) -> tuple:

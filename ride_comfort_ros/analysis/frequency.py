@@ -83,22 +83,27 @@ def mode_resolving_frequencies(f_hz, poles, *, step: float = MODE_STEP) -> np.nd
         raise AnalysisError('f_hz: expected increasing frequencies (at least two)')
     poles = np.asarray(poles, dtype=complex)
     poles = poles[(poles.imag > 0) & (poles.real != 0)]
+    if poles.size == 0:
+        return np.unique(f)
     core = step * np.arange(1, int(np.ceil(1.0 / step)))
     widest = float(np.max(np.diff(f)))
-    added = [f]
-    for pole in poles:
-        centre, half_width = pole.imag / (2 * np.pi), abs(pole.real) / (2 * np.pi)
-        n_tail = int(np.ceil(np.log(max(widest / (step * half_width), 1.0))
-                             / np.log1p(step))) + 1
-        tail = (1.0 + step) ** np.arange(n_tail)
-        u = np.concatenate([core, tail])              # distances from f_c in units of γ
-        spacing = step * half_width * np.maximum(u, 1.0)
-        candidates = centre + half_width * np.concatenate([-u[::-1], [0.0], u])
-        spacing = np.concatenate([spacing[::-1], [step * half_width], spacing])
-        base_spacing = np.interp(candidates, (f[1:] + f[:-1]) / 2, np.diff(f))
-        keep = (spacing < base_spacing) & (candidates > f[0]) & (candidates < f[-1])
-        added.append(candidates[keep])
-    return np.unique(np.concatenate(added))
+    # every mode at once: row p holds mode p's distances from f_c in units of γ (its core,
+    # then its tail of n_tail[p] points; the rest of the row is padding, never kept)
+    centre, half_width = poles.imag / (2 * np.pi), np.abs(poles.real) / (2 * np.pi)
+    n_tail = np.ceil(np.log(np.maximum(widest / (step * half_width), 1.0))
+                     / np.log1p(step)).astype(int) + 1
+    tail = (1.0 + step) ** np.arange(int(n_tail.max()))
+    u = np.concatenate([core, tail])
+    real = np.arange(u.size)[None, :] < (core.size + n_tail)[:, None]
+    spacing = step * half_width[:, None] * np.maximum(u, 1.0)[None, :]
+    below = centre[:, None] + half_width[:, None] * -u[None, :]
+    above = centre[:, None] + half_width[:, None] * u[None, :]
+    candidates = np.concatenate([below, centre[:, None], above], axis=1)
+    spacing = np.concatenate([spacing, step * half_width[:, None], spacing], axis=1)
+    real = np.concatenate([real, np.ones((poles.size, 1), bool), real], axis=1)
+    base_spacing = np.interp(candidates, (f[1:] + f[:-1]) / 2, np.diff(f))
+    keep = real & (spacing < base_spacing) & (candidates > f[0]) & (candidates < f[-1])
+    return np.unique(np.concatenate([f, candidates[keep]]))
 
 
 def undamped_modes_hz(poles, f_min_hz: float, f_max_hz: float) -> list[float]:
@@ -124,7 +129,7 @@ def analysis_frequencies(model, *, speed_mps: float, f_hz=None) -> np.ndarray:
     f = default_frequencies() if f_hz is None else _frequencies(f_hz)
     # the modal response (cached, and needed next) has the eigenvalues already
     modal = _modal_response(model, float(speed_mps), True)
-    poles = modal[0] if modal is not None else eigenvalues(model, speed_mps=speed_mps)
+    poles = modal.eigenvalues if modal is not None else eigenvalues(model, speed_mps=speed_mps)
     undamped = undamped_modes_hz(poles, float(f.min()), float(f.max()))
     if undamped:
         listed = ', '.join(f'{value:.3g}' for value in undamped)
@@ -203,6 +208,27 @@ def frequency_response(model, *, speed_mps: float, f_hz, include_gravity: bool =
     return to_output @ q
 
 
+@dataclasses.dataclass(frozen=True)
+class _ModalResponse:
+    """H(s) = Σ_k (C V)_k (V⁻¹ B_u)_k / (s - λ_k) + s Σ_k (C V)_k (V⁻¹ B_u̇)_k / (s - λ_k)
+    + D_u + s D_u̇ of every output and input, as one product per frequency grid: the terms
+    ``[1/(s - λ), s/(s - λ), 1, s]`` (:meth:`terms`) times ``weights``."""
+
+    eigenvalues: np.ndarray   # (n_s,) complex, 1/s
+    weights: np.ndarray       # (2 n_s + 2, n_out, n_u) complex: the rows of the terms
+
+    def terms(self, f: np.ndarray) -> np.ndarray:
+        """(2 n_s + 2, n_f) complex: the terms of H at ``f`` (Hz), one column a frequency."""
+        s = 2j * np.pi * f
+        n_s = self.eigenvalues.size
+        terms = np.empty((2 * n_s + 2, f.size), dtype=complex)
+        np.divide(1.0, s[None, :] - self.eigenvalues[:, None], out=terms[:n_s])
+        np.multiply(terms[:n_s], s[None, :], out=terms[n_s:2 * n_s])
+        terms[2 * n_s] = 1.0
+        terms[2 * n_s + 1] = s
+        return terms
+
+
 @lru_cache(maxsize=32)
 def _modal_response(model, speed_mps, include_gravity):
     system = continuous_system(model, speed_mps, include_gravity)
@@ -212,23 +238,191 @@ def _modal_response(model, speed_mps, include_gravity):
     n_u = system.B.shape[1] // 2
     from_inputs = np.linalg.solve(vectors, system.B)          # V⁻¹ [B_u, B_u̇]
     to_outputs = system.C @ vectors                           # C V
-    n_out = to_outputs.shape[0]
-    # weights[s, o, i] = (C V)[o, s] (V⁻¹ B)[s, i], flattened for one GEMM per term
-    weights_u = np.einsum('os,si->soi', to_outputs, from_inputs[:, :n_u]).reshape(
-        len(eigenvalues), -1)
-    weights_du = np.einsum('os,si->soi', to_outputs, from_inputs[:, n_u:]).reshape(
-        len(eigenvalues), -1)
-    return (eigenvalues, weights_u, weights_du, system.D[:, :n_u], system.D[:, n_u:],
-            n_out, n_u)
+    # weights[s, o, i] = (C V)[o, s] (V⁻¹ B)[s, i], then the feedthrough D_u and D_u̇
+    weights = np.concatenate([
+        np.einsum('os,si->soi', to_outputs, from_inputs[:, :n_u]),
+        np.einsum('os,si->soi', to_outputs, from_inputs[:, n_u:]),
+        system.D[None, :, :n_u], system.D[None, :, n_u:]]).astype(complex)
+    return _ModalResponse(eigenvalues, weights)
 
 
-def _evaluate_modal(modal, f):
-    eigenvalues, weights_u, weights_du, direct_u, direct_du, n_out, n_u = modal
-    s = 2j * np.pi * f
-    poles = 1.0 / (s[:, None] - eigenvalues[None, :])
-    response = poles @ weights_u + (s[:, None] * poles) @ weights_du
-    response = response.reshape(f.size, n_out, n_u)
-    return response + direct_u + s[:, None, None] * direct_du
+def _evaluate_modal(modal: _ModalResponse, f: np.ndarray) -> np.ndarray:
+    """H (n_f, n_out, n_u) from the modal form: one GEMM over the terms."""
+    count, n_out, n_u = modal.weights.shape
+    response = modal.terms(f).T @ modal.weights.reshape(count, n_out * n_u)
+    return response.reshape(f.size, n_out, n_u)
+
+
+def specific_force_rows(model) -> list[int]:
+    """The rows of :func:`frequency_response` that are specific forces: f_x, f_y, f_z of
+    every point, point by point."""
+    return [p * N_CHANNELS + axis for p in range(len(model.points)) for axis in range(3)]
+
+
+def specific_force_response(model, *, speed_mps: float, f_hz,
+                            include_gravity: bool = True) -> np.ndarray:
+    """H of the specific forces only (:func:`specific_force_rows`), laid out input by input:
+    complex (n_inputs, n_points * 3, n_f), (m/s²)/m.
+
+    The same function as :func:`frequency_response` (to round-off), for these rows alone,
+    in the layout that :func:`input_weighted_psd` reads along frequency, and in real
+    arithmetic where it can (:class:`_RealModalForm`): half the operations of the complex
+    product.
+    """
+    f = _frequencies(f_hz)
+    products = _specific_force_products(model, float(speed_mps), bool(include_gravity))
+    if products is None:
+        modal = _modal_response(model, float(speed_mps), bool(include_gravity))
+        h = (_evaluate_modal(modal, f) if modal is not None else
+             frequency_response(model, speed_mps=speed_mps, f_hz=f,
+                                include_gravity=include_gravity, method='direct'))
+        return np.ascontiguousarray(h[:, specific_force_rows(model), :].transpose(2, 1, 0))
+    form, groups = products
+    # a complex array seen as real (re, im) pairs: real weights times it give the complex
+    # product's real and imaginary parts side by side, one real GEMM
+    terms = form.terms(f).view(np.float64)
+    response = np.empty((len(model.contacts), 3 * len(model.points), f.size), dtype=complex)
+    for inputs, used, weights in groups:
+        np.matmul(weights, terms[used],
+                  out=response[inputs].reshape(-1, f.size).view(np.float64))
+    return response
+
+
+@dataclasses.dataclass(frozen=True)
+class _RealModalForm:
+    """The modal form with real weights, one term pair per conjugate pair of modes.
+
+    For a real system the modes come as real eigenvalues ρ and conjugate pairs λ, λ̄ whose
+    weights are W and W̄, so that W/(s - λ) + W̄/(s - λ̄) = Re W (a + b) + Im W i(a - b) with
+    a = 1/(s - λ), b = 1/(s - λ̄): real weights on complex terms. The terms, per frequency:
+    ``[a + b, i(a - b), 1/(s - ρ)]``, the same times s (the rate inputs), then 1 and s (the
+    feedthrough D_u, D_u̇).
+    """
+
+    upper: np.ndarray         # (n_pairs,) complex: λ with Im λ > 0, one per pair
+    real: np.ndarray          # (n_real,) real eigenvalues
+    weights: np.ndarray       # (count, n_rows, n_u) real, in the order of the terms
+
+    def terms(self, f: np.ndarray) -> np.ndarray:
+        """(count, n_f) complex: the terms at ``f`` (Hz)."""
+        s = 2j * np.pi * f
+        n_pairs, n_real = self.upper.size, self.real.size
+        n_s = 2 * n_pairs + n_real
+        terms = np.empty((2 * n_s + 2, f.size), dtype=complex)
+        a = 1.0 / (s[None, :] - self.upper[:, None])
+        b = 1.0 / (s[None, :] - self.upper.conj()[:, None])
+        np.add(a, b, out=terms[:n_pairs])
+        np.multiply(a - b, 1j, out=terms[n_pairs:2 * n_pairs])
+        np.divide(1.0, s[None, :] - self.real[:, None], out=terms[2 * n_pairs:n_s])
+        np.multiply(terms[:n_s], s[None, :], out=terms[n_s:2 * n_s])
+        terms[2 * n_s] = 1.0
+        terms[2 * n_s + 1] = s
+        return terms
+
+
+def _real_modal_form(modal: _ModalResponse, rows) -> _RealModalForm | None:
+    """The :class:`_RealModalForm` of ``modal``'s ``rows``, or None unless every complex
+    eigenvalue sits next to its exact conjugate (LAPACK's order for a real matrix)."""
+    values = modal.eigenvalues
+    upper = np.flatnonzero(values.imag > 0)
+    real = np.flatnonzero(values.imag == 0)
+    if (upper.size * 2 + real.size != values.size or np.any(upper + 1 >= values.size)
+            or np.any(values[np.minimum(upper + 1, values.size - 1)] != values[upper].conj())):
+        return None
+    n_s = values.size
+    weights = modal.weights[:, rows, :]
+    blocks = []
+    for offset in (0, n_s):        # the displacement inputs' terms, then the rates'
+        pairs = weights[offset + upper]
+        blocks += [pairs.real, pairs.imag, weights[offset + real].real]
+    blocks.append(weights[2 * n_s:].real)
+    return _RealModalForm(values[upper], values[real].real, np.concatenate(blocks))
+
+
+@lru_cache(maxsize=32)
+def _specific_force_products(model, speed_mps, include_gravity):
+    """The products :func:`specific_force_response` makes, or None without a real modal
+    form: the form and, per run of consecutive inputs that use the same terms, (the inputs
+    as a slice, the terms they use, their weights (n_inputs * n_rows, n_terms)).
+
+    A term whose weight is exactly zero for an input is left out of its product (an input
+    that acts through damping alone, as a tyre's slip, has no 1/(s - λ) terms; a model
+    without feedthrough none of the last two): what it adds is exactly zero.
+    """
+    modal = _modal_response(model, speed_mps, include_gravity)
+    form = None if modal is None else _real_modal_form(modal, specific_force_rows(model))
+    if form is None:
+        return None
+    weights = form.weights                                            # (count, n_rows, n_u)
+    uses = np.any(weights != 0, axis=1).T                             # (n_u, count)
+    groups, start = [], 0
+    for stop in range(1, uses.shape[0] + 1):
+        if stop == uses.shape[0] or not np.array_equal(uses[stop], uses[start]):
+            used = np.flatnonzero(uses[start])
+            block = weights[used][:, :, start:stop].transpose(2, 1, 0)   # (inputs, rows, used)
+            if used.size and np.all(np.diff(used) == 1):
+                used = slice(int(used[0]), int(used[-1]) + 1)    # a view of the terms
+            groups.append((slice(start, stop), used,
+                           np.ascontiguousarray(block.reshape((stop - start) * block.shape[1],
+                                                              -1))))
+            start = stop
+    return form, tuple(groups)
+
+
+@dataclasses.dataclass(frozen=True)
+class InputPairs:
+    """What ``S_yy = diag(H S_r H^H)`` needs of an input cross-spectral matrix ``S_r``.
+
+    ``active``: the frequencies (indices) where some input has power (outside them every
+    output's PSD is exactly 0); ``terms``: per input j, its auto-spectrum S_jj and, for every
+    i < j whose cross-spectrum is not zero everywhere, 2 S_ij, at the active frequencies.
+    Then ``S_yy = Σ_j Re(conj(H_j) (S_jj H_j + Σ_i 2 S_ij H_i))``. A real coefficient (an
+    auto-spectrum; a cross-spectrum of two inputs at one position) is kept with each value
+    twice, to scale a complex array seen as (re, im) pairs in real arithmetic.
+    """
+
+    active: np.ndarray
+    terms: tuple
+
+
+def input_pairs(input_csd: np.ndarray) -> InputPairs:
+    """The :class:`InputPairs` of a one-sided input cross-spectral matrix (n_f, n_u, n_u)."""
+    s = np.asarray(input_csd)
+    active = np.flatnonzero(np.any(s != 0, axis=(1, 2)))
+    s = s[active]
+    used = np.any(s != 0, axis=0)
+    terms = []
+    for j in range(s.shape[1]):
+        if not used[j].any():
+            continue   # no power on input j (|S_ij|² <= S_ii S_jj: no cross terms either)
+        cross = []
+        for i in range(j):
+            if used[i, j]:
+                value = 2.0 * s[:, i, j]
+                cross.append((i, np.repeat(value.real, 2) if not np.any(value.imag)
+                              else value))
+        terms.append((j, np.repeat(s[:, j, j].real, 2), tuple(cross)))
+    return InputPairs(active, tuple(terms))
+
+
+def input_weighted_psd(response: np.ndarray, pairs: InputPairs) -> np.ndarray:
+    """Auto-spectra ``diag(H S_r H^H)`` (n_outputs, n_active), real, >= 0, from H laid out
+    input by input at the active frequencies (n_u, n_outputs, n_active)."""
+    response = np.ascontiguousarray(response, dtype=complex)
+    n_out, n_k = response.shape[1:]
+    # re·re and im·im of every product, side by side; their sum is the PSD
+    parts = np.zeros((n_out, 2 * n_k))
+    pairs_of = response.view(np.float64)          # (n_u, n_out, 2 n_k): (re, im) pairs
+    for j, auto, cross in pairs.terms:
+        total = pairs_of[j] * auto
+        for i, value in cross:
+            if value.dtype == complex:
+                total.view(complex)[...] += response[i] * value
+            else:
+                total += pairs_of[i] * value
+        parts += pairs_of[j] * total
+    spectra = parts[:, 0::2] + parts[:, 1::2]
+    return np.maximum(spectra, 0.0, out=spectra)
 
 
 def response_psd(frequency_responses: np.ndarray, input_csd: np.ndarray) -> np.ndarray:
@@ -245,20 +439,40 @@ def response_psd(frequency_responses: np.ndarray, input_csd: np.ndarray) -> np.n
     if h.ndim != 3 or s.shape != (h.shape[0], h.shape[2], h.shape[2]):
         raise AnalysisError(f'input_csd: expected shape {(h.shape[0], h.shape[2], h.shape[2])},'
                             f' got {s.shape}')
-    spectra = np.einsum('koi,kij,koj->ko', h, s, h.conj(), optimize=True)
-    return np.maximum(spectra.real, 0.0)
+    pairs = input_pairs(s)
+    spectra = np.zeros((h.shape[0], h.shape[1]))
+    if pairs.active.size:
+        by_input = h[pairs.active].transpose(2, 1, 0)
+        spectra[pairs.active] = input_weighted_psd(by_input, pairs).T
+    return spectra
+
+
+def specific_force_psd(model, *, speed_mps: float, f_hz, pairs: InputPairs,
+                       include_gravity: bool = True) -> np.ndarray:
+    """One-sided specific-force PSD (n_points * 3, n_f), (m/s²)²/Hz, rows as
+    :func:`specific_force_rows`; H computed only where the input has power."""
+    f = _frequencies(f_hz)
+    spectra = np.zeros((3 * len(model.points), f.size))
+    if pairs.active.size:
+        response = specific_force_response(model, speed_mps=speed_mps, f_hz=f[pairs.active],
+                                           include_gravity=include_gravity)
+        spectra[:, pairs.active] = input_weighted_psd(response, pairs)
+    return spectra
 
 
 def acceleration_psd(model, *, speed_mps: float, f_hz, input_csd,
                      include_gravity: bool = True) -> dict:
     """One-sided specific-force PSD, (m/s²)²/Hz, per point and axis: ``{point: {x, y, z}}``."""
     f = _frequencies(f_hz)
-    h = frequency_response(model, speed_mps=speed_mps, f_hz=f, include_gravity=include_gravity)
-    rows = [p * N_CHANNELS + axis for p in range(len(model.points)) for axis in range(3)]
-    spectra = response_psd(h[:, rows, :], input_csd)
+    n_u = len(model.contacts)
+    if np.shape(input_csd) != (f.size, n_u, n_u):
+        raise AnalysisError(f'input_csd: expected shape {(f.size, n_u, n_u)}, got '
+                            f'{np.shape(input_csd)}')
+    spectra = specific_force_psd(model, speed_mps=speed_mps, f_hz=f,
+                                 pairs=input_pairs(input_csd), include_gravity=include_gravity)
     result = {}
     for index, point in enumerate(model.points):
-        result[point.name] = {axis: spectra[:, 3 * index + a] for a, axis in enumerate(AXES)}
+        result[point.name] = {axis: spectra[3 * index + a] for a, axis in enumerate(AXES)}
     return result
 
 

@@ -69,8 +69,13 @@ PSD of the acceleration in (cm/s²)²/Hz and B the Sperling weighting (vertical 
 exponent 0.15 is written 1/6.67 in the literature.
 """
 
+import collections
+import hashlib
+import threading
+
 import numpy as np
 from numpy.typing import ArrayLike
+import scipy.sparse
 
 from ride_comfort_ros.comfort.bands import periodogram
 from ride_comfort_ros.comfort.errors import OptionError, SignalShapeError
@@ -146,25 +151,54 @@ def wz_from_psd(f_hz: ArrayLike, psd: ArrayLike, direction: str, *,
     sliding-line Wz of the module docstring ("Spectral Wz from a PSD") with lines
     ``1 / window_s`` wide; ``statistics='gaussian'`` (default, a random record: the line
     amplitudes are Rayleigh distributed, E[b³] = Γ(5/2) E[b²]^1.5) or ``'deterministic'``
-    (a sum of sines: each line's amplitude is its own).
+    (a sum of sines: each line's amplitude is its own). :func:`wz_from_psd_columns` gives the
+    same for many spectra on one grid at once.
     """
     _check(direction, variant)
-    if statistics not in STATISTICS:
-        raise OptionError(f"statistics must be 'gaussian' or 'deterministic', "
-                          f'got {statistics!r}')
+    _check_statistics(statistics)
     f, values = _psd_arrays(f_hz, psd)
     if variant == 'b_filter':
         integral = np.trapezoid(values * CM_PER_M**2 * b_weighting(f, direction) ** 2, f)
         return float((2.0 * integral) ** 0.15)
-    if not np.isfinite(window_s) or window_s <= 0.0:
-        raise OptionError(f'window_s must be a positive duration, got {window_s!r}')
-    spacing = 1.0 / window_s
-    span = (SPERLING_BAND_HZ[0] - spacing, SPERLING_BAND_HZ[1] + spacing)
-    if f[-1] <= span[0] or f[0] >= span[1]:
-        return 0.0  # no line reaches the spectrum
-    spectrum = _PiecewiseLinearPsd(f, values * CM_PER_M**2, direction, variant, span)
-    factor = RAYLEIGH_THIRD_MOMENT if statistics == 'gaussian' else 1.0
-    return float((factor * spectrum.sliding_line_sum(spacing)) ** 0.1)
+    return float(_sliding_line_wz(f, values[:, None], (direction,), variant, window_s,
+                                  statistics)[0])
+
+
+def wz_from_psd_columns(f_hz: ArrayLike, psd: ArrayLike, directions, *,
+                        variant: str = 'b_filter', window_s: float = DEFAULT_WINDOW_S,
+                        statistics: str = 'gaussian') -> np.ndarray:
+    """Wz of every column of ``psd`` ((m/s²)²/Hz, shape (n_f, m)) on one grid ``f_hz`` (Hz).
+
+    Column k is taken in ``directions[k]`` ('vertical' or 'lateral'); each value is
+    :func:`wz_from_psd` of that column (to round-off), computed for all columns together:
+    what depends on the grid only (the pieces, the lines' Gauss points, the weights) is built
+    once per grid and kept, so that spectra of several points, both directions and many
+    designs on one grid share it.
+    """
+    directions = tuple(directions)
+    for direction in directions:
+        _check(direction, variant)
+    _check_statistics(statistics)
+    f = np.asarray(f_hz, dtype=float)
+    values = np.asarray(psd, dtype=float)
+    if (values.ndim != 2 or f.ndim != 1 or values.shape[0] != f.size or f.size < 2
+            or np.any(np.diff(f) <= 0) or not np.all(np.isfinite(values))):
+        raise SignalShapeError('PSD columns need increasing frequencies (n ≥ 2,) and finite '
+                               f'values of shape (n, m), got {f.shape} and {values.shape}')
+    if len(directions) != values.shape[1]:
+        raise OptionError(f'directions: expected one per column ({values.shape[1]}), got '
+                          f'{len(directions)}')
+    if variant == 'b_filter':
+        weights = np.stack([b_weighting(f, d) ** 2 for d in directions], axis=1)
+        integral = np.trapezoid(values * CM_PER_M**2 * weights, f, axis=0)
+        return (2.0 * integral) ** 0.15
+    return _sliding_line_wz(f, values, directions, variant, window_s, statistics)
+
+
+def _check_statistics(statistics: str) -> None:
+    if statistics not in STATISTICS:
+        raise OptionError(f"statistics must be 'gaussian' or 'deterministic', "
+                          f'got {statistics!r}')
 
 
 def _psd_arrays(f_hz: ArrayLike, psd: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -177,6 +211,21 @@ def _psd_arrays(f_hz: ArrayLike, psd: ArrayLike) -> tuple[np.ndarray, np.ndarray
     return f, values
 
 
+def _sliding_line_wz(f: np.ndarray, values: np.ndarray, directions: tuple, variant: str,
+                     window_s: float, statistics: str) -> np.ndarray:
+    """The sliding-line Wz of every column of ``values`` ((m/s²)²/Hz, checked)."""
+    if not np.isfinite(window_s) or window_s <= 0.0:
+        raise OptionError(f'window_s must be a positive duration, got {window_s!r}')
+    spacing = 1.0 / window_s
+    span = (SPERLING_BAND_HZ[0] - spacing, SPERLING_BAND_HZ[1] + spacing)
+    if f[-1] <= span[0] or f[0] >= span[1]:
+        return np.zeros(values.shape[1])  # no line reaches the spectrum
+    plan = _sliding_line_plan(f, spacing)
+    factor = RAYLEIGH_THIRD_MOMENT if statistics == 'gaussian' else 1.0
+    sums = plan.sliding_line_sums(values * CM_PER_M**2, directions, variant)
+    return (factor * sums) ** 0.1
+
+
 # Every frequency where F(f) of either direction and variant changes branch, and the band's
 # ends: between two consecutive ones w(f) = F(f)/f is one smooth expression (tested).
 _WEIGHT_BREAKS_HZ = tuple(sorted({SPERLING_BAND_HZ[0], *VERTICAL_BREAK_HZ.values(), 5.4,
@@ -187,25 +236,56 @@ _GL_X, _GL_W = (_GL_X + 1.0) / 2.0, _GL_W / 2.0
 # Widest piece of the weight's linear interpolant, relative to its frequency: w = F/f is
 # linear or ∝ 1/f or 1/f³ there, so the interpolant is within 1e-5 of it.
 _MAX_RELATIVE_PIECE = 0.01
+# Plans kept (least recently used out first): one per grid and line spacing, ~0.5 MB each
+# for a 2048-point grid; a design study has one grid per speed, or per design and speed where
+# modes refine it.
+_MAX_PLANS = 16
+_PLANS: collections.OrderedDict = collections.OrderedDict()
+_PLANS_LOCK = threading.Lock()
 
 
-class _PiecewiseLinearPsd:
-    """A PSD (cm/s²)²/Hz, linear between its points, and the two running integrals that the
-    sliding-line Wz needs: P(x) = ∫ G df and Q(x) = ∫ G w df up to x, with
-    w = C^10 F(f) / f on the Sperling band (0 outside).
+def _sliding_line_plan(f: np.ndarray, spacing: float) -> '_SlidingLinePlan':
+    """The kept :class:`_SlidingLinePlan` of grid ``f`` and line spacing (Hz), or a new one."""
+    key = (f.size, float(spacing), hashlib.blake2b(f.tobytes(), digest_size=16).digest())
+    with _PLANS_LOCK:
+        plan = _PLANS.get(key)
+        if plan is not None:
+            _PLANS.move_to_end(key)
+            return plan
+    plan = _SlidingLinePlan(f, spacing)
+    with _PLANS_LOCK:
+        _PLANS[key] = plan
+        while len(_PLANS) > _MAX_PLANS:
+            _PLANS.popitem(last=False)
+    return plan
 
-    Both G and w are taken as linear on each piece between consecutive nodes (the PSD's
-    points, w's breaks, and points added where a piece would be wider than 1 % of its
-    frequency), so G w is a quadratic there and its integrals are closed forms; w's values at
-    a piece's ends are its limits from inside the piece, so its jumps fall on nodes.
+
+class _SlidingLinePlan:
+    """What the sliding-line Wz of any PSD on one grid needs, built from the grid alone.
+
+    The PSD G (cm/s²)²/Hz is linear between its points; the Wz needs the running integrals
+    P(x) = ∫ G df and Q(x) = ∫ G w df up to x, with w = C^10 F(f) / f on the Sperling band
+    (0 outside). Both G and w are taken as linear on each piece between consecutive nodes
+    (the PSD's points, w's breaks, and points added where a piece would be wider than 1 % of
+    its frequency), so G w is a quadratic there and its integrals are closed forms; w's
+    values at a piece's ends are its limits from inside the piece, so its jumps fall on
+    nodes. Every line [c - Δf/2, c + Δf/2] needs P and Q at its two ends; between
+    consecutive points of ``nodes ± Δf/2`` both ends stay inside one piece each, where
+    √P_line Q_line is smooth: Gauss-Legendre on each such interval.
+
+    None of this depends on G: the nodes, where each node falls between the PSD's points,
+    the piece of each Gauss point's line ends and its offset into that piece, and (per
+    direction and variant) w's linear pieces are kept; a PSD then costs a few array
+    operations per column (:meth:`sliding_line_sums`).
     """
 
-    def __init__(self, f: np.ndarray, values: np.ndarray, direction: str, variant: str,
-                 span_hz: tuple[float, float]):
-        # Only the span the lines reach matters; keep one node either side of it.
-        first = max(np.searchsorted(f, span_hz[0], side='right') - 1, 0)
-        last = min(np.searchsorted(f, span_hz[1], side='left') + 1, f.size)
-        f, values = f[first:last], values[first:last]
+    def __init__(self, f: np.ndarray, spacing: float):
+        span = (SPERLING_BAND_HZ[0] - spacing, SPERLING_BAND_HZ[1] + spacing)
+        # Only the span the lines reach matters; keep one point of the PSD either side of it.
+        first = max(np.searchsorted(f, span[0], side='right') - 1, 0)
+        last = min(np.searchsorted(f, span[1], side='left') + 1, f.size)
+        self.kept = slice(int(first), int(last))
+        f = f[self.kept]
         extra = [b for b in _WEIGHT_BREAKS_HZ if f[0] < b < f[-1]]
         # Split, geometrically, the part inside the band (where w is not 0) of a wide piece.
         lower = np.maximum(f[:-1], SPERLING_BAND_HZ[0])
@@ -214,54 +294,100 @@ class _PiecewiseLinearPsd:
                                for edge in (lower, upper)), strict=True):
             count = int(np.ceil(np.log(high / low) / np.log1p(_MAX_RELATIVE_PIECE)))
             extra.extend(np.geomspace(low, high, count + 1)[1:-1])
-        self.nodes = np.union1d(f, extra)
-        self.values = np.interp(self.nodes, f, values)
-        width = np.diff(self.nodes)
-        nudge = 1e-9 * width
-        start_weight = _sperling_weight(self.nodes[:-1] + nudge, direction, variant)
-        end_weight = _sperling_weight(self.nodes[1:] - nudge, direction, variant)
-        self.g0, self.g1 = self.values[:-1], np.diff(self.values) / width
-        self.w0, self.w1 = start_weight, (end_weight - start_weight) / width
-        p = width * (self.g0 + self.g1 * width / 2)
-        q = width * (self.g0 * self.w0 + width * ((self.g0 * self.w1 + self.g1 * self.w0) / 2
-                                                   + self.g1 * self.w1 * width / 3))
-        self.p_nodes = np.concatenate([[0.0], np.cumsum(p)])
-        self.q_nodes = np.concatenate([[0.0], np.cumsum(q)])
-
-    def running_integrals(self, start: np.ndarray, x: np.ndarray
-                          ) -> tuple[np.ndarray, np.ndarray]:
-        """P(x) and Q(x) (Hz), x of shape (n, k) with each row inside one piece: the piece
-        that holds ``start`` (n,)."""
-        piece = np.clip(np.searchsorted(self.nodes, start, side='right') - 1, 0,
-                        self.nodes.size - 2)
-        into = np.clip(x, self.nodes[0], self.nodes[-1]) - self.nodes[piece][:, None]
-        g0, g1 = self.g0[piece][:, None], self.g1[piece][:, None]
-        w0, w1 = self.w0[piece][:, None], self.w1[piece][:, None]
-        p = into * (g0 + g1 * into / 2)
-        q = into * (g0 * w0 + into * ((g0 * w1 + g1 * w0) / 2 + g1 * w1 * into / 3))
-        return self.p_nodes[piece][:, None] + p, self.q_nodes[piece][:, None] + q
-
-    def sliding_line_sum(self, spacing: float) -> float:
-        """(1/Δf) ∫ 2^1.5 P_line(c)^0.5 Q_line(c) dc over every line centre c, where
-        P_line, Q_line are the integrals over [c - Δf/2, c + Δf/2]: Σ b³ w̄ of the module
-        docstring, averaged over the lines' placement.
-
-        Between consecutive points of ``nodes ± Δf/2`` both ends of a line stay inside one
-        piece, where P_line and Q_line are polynomials: Gauss-Legendre on each.
-        """
+        nodes = np.union1d(f, extra)
+        # G at the nodes: the PSD's own value at its points, linear in between
+        left = np.clip(np.searchsorted(f, nodes, side='right') - 1, 0, f.size - 2)
+        self.source = left
+        self.fraction = np.where(nodes == f[left], 0.0, (nodes - f[left]) / (f[left + 1]
+                                                                           - f[left]))
+        self.source[nodes == f[-1]] = f.size - 1     # the last point, taken as it is
+        self.fraction[nodes == f[-1]] = 0.0
+        self.next_source = np.minimum(self.source + 1, f.size - 1)
+        self.nodes = nodes
+        self.width = np.diff(nodes)
+        self._weights: dict = {}
+        # the lines: their centres between consecutive points of nodes ± Δf/2, 3 Gauss
+        # points on each interval, and where each line's two ends fall
         half = spacing / 2.0
         low, high = SPERLING_BAND_HZ[0] - half, SPERLING_BAND_HZ[1] + half
-        centres = np.concatenate([self.nodes - half, self.nodes + half, [low, high]])
+        centres = np.concatenate([nodes - half, nodes + half, [low, high]])
         centres = np.unique(centres[(centres >= low) & (centres <= high)])
-        width = np.diff(centres)
+        interval = np.diff(centres)
         middle = (centres[:-1] + centres[1:]) / 2
-        c = centres[:-1, None] + width[:, None] * _GL_X
-        p_high, q_high = self.running_integrals(middle + half, c + half)
-        p_low, q_low = self.running_integrals(middle - half, c - half)
-        power = np.maximum(p_high - p_low, 0.0)
-        weighted = np.maximum(q_high - q_low, 0.0)
-        integrand = 2.0**1.5 * np.sqrt(power) * weighted
-        return float(np.sum(width * (integrand @ _GL_W)) / spacing)
+        gauss = centres[:-1, None] + interval[:, None] * _GL_X
+        n_pieces = self.width.size
+        # P_line and Q_line at every Gauss point as sparse rows over the pieces' coefficients
+        # (P_0, g0, g1 | Q_0, q1, q2, q3 in blocks of n_pieces, see sliding_line_sums): each
+        # is its polynomial at the line's upper end minus that at its lower end
+        rows, columns, values = [], [], []
+        count = gauss.size
+        for sign in (+1.0, -1.0):
+            piece, into = self._piece_offsets(middle + sign * half, gauss + sign * half)
+            powers = (np.ones_like(into), into, into * into / 2.0, into**3 / 3.0)
+            for offset, block in ((0, (0, 1, 2)), (count, (3, 4, 5, 6))):
+                for power, column in zip(powers, block, strict=False):
+                    rows.append(offset + np.arange(count))
+                    columns.append(column * n_pieces + piece)
+                    values.append(sign * power)
+        self.lines = scipy.sparse.csr_matrix(
+            (np.concatenate(values), (np.concatenate(rows), np.concatenate(columns))),
+            shape=(2 * count, 7 * n_pieces))
+        self.lines.sum_duplicates()     # both ends of a line in one piece
+        # ∫ dc / Δf over every interval, as Gauss weights of the (interval, point) pairs
+        self.quadrature = (interval[:, None] * _GL_W).ravel() / spacing
+
+    def _piece_offsets(self, start: np.ndarray, x: np.ndarray) -> tuple:
+        """The piece that holds each ``start`` (n,), repeated for each ``x`` of its row
+        (n, k), and x's offset into it (both flattened)."""
+        nodes = self.nodes
+        piece = np.clip(np.searchsorted(nodes, start, side='right') - 1, 0, nodes.size - 2)
+        into = np.clip(x, nodes[0], nodes[-1]) - nodes[piece][:, None]
+        return np.repeat(piece, x.shape[1]), into.ravel()
+
+    def weights(self, direction: str, variant: str) -> tuple[np.ndarray, np.ndarray]:
+        """w's value at each piece's start and its slope on the piece, from inside it."""
+        key = (direction, variant)
+        found = self._weights.get(key)
+        if found is None:
+            nudge = 1e-9 * self.width
+            start = _sperling_weight(self.nodes[:-1] + nudge, direction, variant)
+            end = _sperling_weight(self.nodes[1:] - nudge, direction, variant)
+            found = (start, (end - start) / self.width)
+            self._weights[key] = found
+        return found
+
+    def sliding_line_sums(self, psd: np.ndarray, directions: tuple, variant: str
+                          ) -> np.ndarray:
+        """(1/Δf) ∫ 2^1.5 P_line(c)^0.5 Q_line(c) dc over every line centre c of each
+        column of ``psd`` ((cm/s²)²/Hz on the grid, (n_f, m)), where P_line, Q_line are the
+        integrals over [c - Δf/2, c + Δf/2]: Σ b³ w̄ of the module docstring, averaged over
+        the lines' placement.
+
+        P and Q on each piece are polynomials in the offset x into it: P = P_0 + g0 x +
+        g1 x²/2, Q = Q_0 + q1 x + q2 x²/2 + q3 x³/3 (q1 = g0 w0, q2 = g0 w1 + g1 w0,
+        q3 = g1 w1), with P_0 and Q_0 the running sums at the piece's start; the lines'
+        integrals are one sparse product with these coefficients.
+        """
+        g = psd[self.kept]
+        g = g[self.source] + self.fraction[:, None] * (g[self.next_source] - g[self.source])
+        width = self.width[:, None]
+        n_pieces = width.size
+        w0 = np.stack([self.weights(d, variant)[0] for d in directions], axis=1)
+        w1 = np.stack([self.weights(d, variant)[1] for d in directions], axis=1)
+        coefficients = np.empty((7, n_pieces, g.shape[1]))
+        p_start, g0, g1, q_start, q1, q2, q3 = coefficients
+        g0[:], g1[:] = g[:-1], np.diff(g, axis=0) / width
+        np.multiply(g0, w0, out=q1)
+        np.add(g0 * w1, g1 * w0, out=q2)
+        np.multiply(g1, w1, out=q3)
+        p_start[0] = q_start[0] = 0.0
+        np.cumsum((width * (g0 + width * g1 / 2))[:-1], axis=0, out=p_start[1:])
+        np.cumsum((width * (q1 + width * (q2 / 2 + q3 * width / 3)))[:-1], axis=0,
+                  out=q_start[1:])
+        lines = self.lines @ coefficients.reshape(7 * n_pieces, -1)
+        power = np.maximum(lines[:lines.shape[0] // 2], 0.0)
+        weighted = np.maximum(lines[lines.shape[0] // 2:], 0.0)
+        return 2.0**1.5 * (self.quadrature @ (np.sqrt(power) * weighted))
 
 
 def _sperling_weight(f: np.ndarray, direction: str, variant: str) -> np.ndarray:
