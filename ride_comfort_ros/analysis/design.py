@@ -61,6 +61,7 @@ SENSITIVITY_STEP = 0.01
 # up to 0.5 m/s of noise on a difference over 2 x 0.01 in ln key.
 SENSITIVITY_HUNTING_TOLERANCE_MPS = 1e-6
 REDUCTIONS = ('worst', 'mean')
+CHUNKS_PER_WORKER = 16
 MAX_DESIGNS = 100_000
 
 
@@ -482,7 +483,10 @@ class DesignPool:
         if self._client is not None:
             return self._client.gather(self._client.map(function, items, pure=False))
         if self._pool is not None:
-            chunk = max(1, math.ceil(len(items) / (4 * self.workers)))
+            # chunks of a fraction of a second: a worker slowed by other load (the cores
+            # are shared) is left with little at the end; the tasks of a chunk travel in one
+            # pickle, which stores the description and profile they share once
+            chunk = max(1, math.ceil(len(items) / (CHUNKS_PER_WORKER * self.workers)))
             try:
                 return list(self._pool.map(function, items, chunksize=chunk))
             except futures.process.BrokenProcessPool:

@@ -342,30 +342,40 @@ def _real_modal_form(modal: _ModalResponse, rows) -> _RealModalForm | None:
 @lru_cache(maxsize=32)
 def _specific_force_products(model, speed_mps, include_gravity):
     """The products :func:`specific_force_response` makes, or None without a real modal
-    form: the form and, per run of consecutive inputs that use the same terms, (the inputs
-    as a slice, the terms they use, their weights (n_inputs * n_rows, n_terms)).
+    form: the form and, per run of consecutive inputs that use the same blocks of terms,
+    (the inputs, the terms they use, their weights (n_inputs * n_rows, n_terms)), as slices.
 
-    A term whose weight is exactly zero for an input is left out of its product (an input
-    that acts through damping alone, as a tyre's slip, has no 1/(s - λ) terms; a model
-    without feedthrough none of the last two): what it adds is exactly zero.
+    A block of terms (the displacement inputs' 1/(s - λ), the rates' s/(s - λ), the
+    feedthrough) whose weights are all exactly zero for an input is left out of its product
+    (an input that acts through damping alone, as a tyre's slip, has no 1/(s - λ) terms; a
+    model without feedthrough none of the last two): what it adds is exactly zero.
     """
     modal = _modal_response(model, speed_mps, include_gravity)
     form = None if modal is None else _real_modal_form(modal, specific_force_rows(model))
     if form is None:
         return None
+    n_s = modal.eigenvalues.size
+    blocks = (slice(0, n_s), slice(n_s, 2 * n_s), slice(2 * n_s, 2 * n_s + 2))
     weights = form.weights                                            # (count, n_rows, n_u)
-    uses = np.any(weights != 0, axis=1).T                             # (n_u, count)
+    uses = [tuple(bool(np.any(weights[block, :, i])) for block in blocks)
+            for i in range(weights.shape[2])]
     groups, start = [], 0
-    for stop in range(1, uses.shape[0] + 1):
-        if stop == uses.shape[0] or not np.array_equal(uses[stop], uses[start]):
-            used = np.flatnonzero(uses[start])
-            block = weights[used][:, :, start:stop].transpose(2, 1, 0)   # (inputs, rows, used)
-            if used.size and np.all(np.diff(used) == 1):
-                used = slice(int(used[0]), int(used[-1]) + 1)    # a view of the terms
-            groups.append((slice(start, stop), used,
-                           np.ascontiguousarray(block.reshape((stop - start) * block.shape[1],
-                                                              -1))))
-            start = stop
+    for stop in range(1, len(uses) + 1):
+        if stop < len(uses) and uses[stop] == uses[start]:
+            continue
+        used = [block for block, use in zip(blocks, uses[start], strict=True) if use]
+        # the blocks used are consecutive (all but the first, or the last) or the product
+        # takes a copy of the terms
+        if len(used) == 2 and used[0].stop != used[1].start:
+            rows = np.r_[used[0], used[1]]
+        elif used:
+            rows = slice(used[0].start, used[-1].stop)
+        else:
+            rows = slice(0, 0)
+        block = weights[rows, :, start:stop].transpose(2, 1, 0)          # (inputs, rows, used)
+        groups.append((slice(start, stop), rows,
+                       np.ascontiguousarray(block.reshape(-1, block.shape[2]))))
+        start = stop
     return form, tuple(groups)
 
 

@@ -28,6 +28,7 @@ from ride_comfort_ros.analysis.frequency import analyze
 from ride_comfort_ros.constants import STANDARD_GRAVITY_MPS2
 from ride_comfort_ros.roughness.spectra import load_profile
 from ride_comfort_ros.vehicles import load_vehicle
+from ride_comfort_ros.vehicles.model import read_vehicle_description
 
 # test/data/quarter_car.yaml: the quarter car with units and sources on k_s and c_s.
 QUARTER_CAR = yaml.safe_load(
@@ -83,6 +84,29 @@ def test_a_study_equals_analyze_design_by_design(profile):
                 assert got.points['body'][point] == pytest.approx(values, rel=1e-12)
     # the last key runs fastest
     assert study.designs[4].values == {'parameters.c_s': 2000.0, 'parameters.k_s.value': 10.0}
+
+
+def test_a_study_of_the_four_wheeler_equals_analyze_at_every_point():
+    # the bench's vehicle: slip tyres (H per speed, computed where the road has power), two
+    # input directions, three points; one design stiff enough to need no added grid points
+    # and one whose light damping adds some
+    raw = read_vehicle_description('four_wheeler')
+    model = load_vehicle(raw)
+    road = load_profile(model.default_profile)
+    axes = [grid_axis(raw, 'parameters.c_sf', 20.0, 3000.0, 2, log=True)]
+    study = run_study(raw, axes, [40.0, 110.0], road)
+    added = []
+    for design in study.designs:
+        model = load_vehicle(raw, overrides=design.values)
+        for index, speed in enumerate(study.speeds_kmh):
+            expected = analyze(model, speed_mps=speed / 3.6, profile=road)
+            added.append(expected.frequency_hz.added_near_modes)
+            got = design.speeds[index]
+            assert got.status == 'stable'
+            for point, result in expected.points.items():
+                for metric, value in point_metrics(result).items():
+                    assert got.points[point][metric] == pytest.approx(value, rel=1e-12)
+    assert min(added) == 0 < max(added)
 
 
 def test_static_deflection_and_its_sensitivity_match_the_closed_form(profile):
