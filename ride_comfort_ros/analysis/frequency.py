@@ -12,7 +12,13 @@ For a linear vehicle ``M q̈ + C q̇ + K q = K_u u + C_u u̇`` at speed V:
 - the specific-force PSD at every measurement point, then ISO 2631-1 a_w, Sperling W_z and
   one-third-octave r.m.s. (RMSAR) from :func:`ride_comfort_ros.comfort.evaluate.evaluate_spectra`.
 
-Everything is vectorised over frequency (one batched ``np.linalg.solve``).
+Everything is vectorised over frequency: H from the modal form (one eigen-decomposition per
+model and speed, one matrix product over the frequencies; a batched ``np.linalg.solve`` where
+the eigenvectors are ill-conditioned). The comfort values need only the specific forces
+(:func:`specific_force_psd`, what :func:`analyze` and the design study share): their rows of H
+in real arithmetic (one term pair per conjugate pair of modes) at the frequencies where the
+road has power (elsewhere the PSD is exactly 0), and ``S_yy`` summed over the input pairs
+whose cross-spectrum is not zero (:func:`input_pairs`).
 
 The frequencies are a log-spaced base grid (2048 points, 0.1-100 Hz) with points added around
 every mode whose response peak is narrower than the base spacing there
