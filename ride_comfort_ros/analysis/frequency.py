@@ -90,7 +90,7 @@ def mode_resolving_frequencies(f_hz, poles, *, step: float = MODE_STEP) -> np.nd
     poles = np.asarray(poles, dtype=complex)
     poles = poles[(poles.imag > 0) & (poles.real != 0)]
     if poles.size == 0:
-        return np.unique(f)
+        return f.copy()
     core = step * np.arange(1, int(np.ceil(1.0 / step)))
     widest = float(np.max(np.diff(f)))
     # every mode at once: row p holds mode p's distances from f_c in units of γ (its core,
@@ -109,6 +109,8 @@ def mode_resolving_frequencies(f_hz, poles, *, step: float = MODE_STEP) -> np.nd
     real = np.concatenate([real, np.ones((poles.size, 1), bool), real], axis=1)
     base_spacing = np.interp(candidates, (f[1:] + f[:-1]) / 2, np.diff(f))
     keep = real & (spacing < base_spacing) & (candidates > f[0]) & (candidates < f[-1])
+    if not keep.any():
+        return f.copy()     # increasing (checked above): np.unique would return it as it is
     return np.unique(np.concatenate([f, candidates[keep]]))
 
 

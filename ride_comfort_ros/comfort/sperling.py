@@ -306,6 +306,7 @@ class _SlidingLinePlan:
         self.nodes = nodes
         self.width = np.diff(nodes)
         self._weights: dict = {}
+        self._column_weights: dict = {}
         # the lines: their centres between consecutive points of nodes ± Δf/2, 3 Gauss
         # points on each interval, and where each line's two ends fall
         half = spacing / 2.0
@@ -356,6 +357,16 @@ class _SlidingLinePlan:
             self._weights[key] = found
         return found
 
+    def column_weights(self, directions: tuple, variant: str) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`weights` of each column's direction, as (n_pieces, m) arrays (kept)."""
+        key = (directions, variant)
+        found = self._column_weights.get(key)
+        if found is None:
+            pairs = [self.weights(d, variant) for d in directions]
+            found = tuple(np.stack([pair[k] for pair in pairs], axis=1) for k in (0, 1))
+            self._column_weights[key] = found
+        return found
+
     def sliding_line_sums(self, psd: np.ndarray, directions: tuple, variant: str
                           ) -> np.ndarray:
         """(1/Δf) ∫ 2^1.5 P_line(c)^0.5 Q_line(c) dc over every line centre c of each
@@ -372,8 +383,7 @@ class _SlidingLinePlan:
         g = g[self.source] + self.fraction[:, None] * (g[self.next_source] - g[self.source])
         width = self.width[:, None]
         n_pieces = width.size
-        w0 = np.stack([self.weights(d, variant)[0] for d in directions], axis=1)
-        w1 = np.stack([self.weights(d, variant)[1] for d in directions], axis=1)
+        w0, w1 = self.column_weights(directions, variant)
         coefficients = np.empty((7, n_pieces, g.shape[1]))
         p_start, g0, g1, q_start, q1, q2, q3 = coefficients
         g0[:], g1[:] = g[:-1], np.diff(g, axis=0) / width
