@@ -451,6 +451,9 @@ def response_psd(frequency_responses: np.ndarray, input_csd: np.ndarray) -> np.n
     frequency_responses : ndarray, complex, (n_f, n_outputs, n_inputs)
     input_csd : ndarray, complex, (n_f, n_inputs, n_inputs)
         One-sided input cross-spectral matrix (interfaces.md convention).
+
+    Summed over the input pairs whose cross-spectrum is not zero (:func:`input_pairs`);
+    exactly 0 at a frequency where no input has power.
     """
     h = np.asarray(frequency_responses)
     s = np.asarray(input_csd)

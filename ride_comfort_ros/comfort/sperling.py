@@ -236,9 +236,9 @@ _GL_X, _GL_W = (_GL_X + 1.0) / 2.0, _GL_W / 2.0
 # Widest piece of the weight's linear interpolant, relative to its frequency: w = F/f is
 # linear or ∝ 1/f or 1/f³ there, so the interpolant is within 1e-5 of it.
 _MAX_RELATIVE_PIECE = 0.01
-# Plans kept (least recently used out first): one per grid and line spacing, ~0.5 MB each
-# for a 2048-point grid; a design study has one grid per speed, or per design and speed where
-# modes refine it.
+# Plans kept (least recently used out first): one per grid and line spacing, about 1.5 MB each
+# for a 2048-point grid (the lines' sparse matrix); a design study has one grid for all its
+# speeds, or one per design and speed where modes refine it.
 _MAX_PLANS = 16
 _PLANS: collections.OrderedDict = collections.OrderedDict()
 _PLANS_LOCK = threading.Lock()
@@ -326,7 +326,7 @@ class _SlidingLinePlan:
             piece, into = self._piece_offsets(middle + sign * half, gauss + sign * half)
             powers = (np.ones_like(into), into, into * into / 2.0, into**3 / 3.0)
             for offset, block in ((0, (0, 1, 2)), (count, (3, 4, 5, 6))):
-                for power, column in zip(powers, block, strict=False):
+                for power, column in zip(powers[:len(block)], block, strict=True):
                     rows.append(offset + np.arange(count))
                     columns.append(column * n_pieces + piece)
                     values.append(sign * power)
