@@ -158,8 +158,7 @@ def wz_from_psd(f_hz: ArrayLike, psd: ArrayLike, direction: str, *,
     _check_statistics(statistics)
     f, values = _psd_arrays(f_hz, psd)
     if variant == 'b_filter':
-        integral = np.trapezoid(values * CM_PER_M**2 * b_weighting(f, direction) ** 2, f)
-        return float((2.0 * integral) ** 0.15)
+        return _b_filter_wz(f, values, direction)
     return float(_sliding_line_wz(f, values[:, None], (direction,), variant, window_s,
                                   statistics)[0])
 
@@ -189,10 +188,14 @@ def wz_from_psd_columns(f_hz: ArrayLike, psd: ArrayLike, directions, *,
         raise OptionError(f'directions: expected one per column ({values.shape[1]}), got '
                           f'{len(directions)}')
     if variant == 'b_filter':
-        weights = np.stack([b_weighting(f, d) ** 2 for d in directions], axis=1)
-        integral = np.trapezoid(values * CM_PER_M**2 * weights, f, axis=0)
-        return (2.0 * integral) ** 0.15
+        return np.array([_b_filter_wz(f, values[:, k], d) for k, d in enumerate(directions)])
     return _sliding_line_wz(f, values, directions, variant, window_s, statistics)
+
+
+def _b_filter_wz(f: np.ndarray, values: np.ndarray, direction: str) -> float:
+    """(2 ∫ P B² df)^0.15 of one PSD ((m/s²)²/Hz, checked)."""
+    integral = np.trapezoid(values * CM_PER_M**2 * b_weighting(f, direction) ** 2, f)
+    return float((2.0 * integral) ** 0.15)
 
 
 def _check_statistics(statistics: str) -> None:
@@ -400,7 +403,11 @@ class _SlidingLinePlan:
         lines = self.lines @ coefficients.reshape(7 * n_pieces, -1)
         power = np.maximum(lines[:lines.shape[0] // 2], 0.0)
         weighted = np.maximum(lines[lines.shape[0] // 2:], 0.0)
-        return 2.0**1.5 * (self.quadrature @ (np.sqrt(power) * weighted))
+        integrand = np.ascontiguousarray((np.sqrt(power) * weighted).T)
+        # one dot product per column: every step above treats the columns apart, in the same
+        # order whatever their number, so a column's value does not depend on its neighbours
+        # (a matrix-vector product may sum in another order for another width)
+        return 2.0**1.5 * np.array([np.dot(row, self.quadrature) for row in integrand])
 
 
 def _sperling_weight(f: np.ndarray, direction: str, variant: str) -> np.ndarray:

@@ -30,15 +30,15 @@ def test_every_point_gets_what_evaluate_spectra_gives_it(variant):
     values = spectral_values(f, spectra, options=options)
     for point, psd in enumerate(spectra):
         alone = evaluate_spectra(f, dict(zip('xyz', psd, strict=True)), options=options)
-        # the same integrals, summed in another order (a weighted sum for the trapezoid)
+        # the same operations on the same numbers: equal to the last bit (a design study's
+        # values are analyze's, whatever the number of points evaluated together)
         aw = [alone.iso2631.x.aw, alone.iso2631.y.aw, alone.iso2631.z.aw]
-        np.testing.assert_allclose(values.aw[point], aw, rtol=1e-13)
-        assert values.av[point] == pytest.approx(alone.iso2631.av, rel=1e-13)
-        np.testing.assert_allclose(values.sperling[point],
-                                   [alone.sperling.vertical, alone.sperling.lateral],
-                                   rtol=1e-13)
-        np.testing.assert_allclose(values.rms[point], np.sqrt(np.trapezoid(psd, f, axis=1)),
-                                   rtol=1e-13)
+        assert values.aw[point].tolist() == aw
+        assert values.av[point] == alone.iso2631.av
+        assert values.sperling[point].tolist() == [alone.sperling.vertical,
+                                                   alone.sperling.lateral]
+        assert values.rms[point].tolist() == [float(np.sqrt(np.trapezoid(axis, f)))
+                                              for axis in psd]
 
 
 def test_a_white_spectrum_gives_the_band_integrals():
@@ -76,7 +76,7 @@ def test_the_columns_are_each_wz_from_psd(variant, statistics):
     expected = [sperling.wz_from_psd(f, columns[:, k], d, variant=variant,
                                      statistics=statistics)
                 for k, d in enumerate(directions)]
-    np.testing.assert_allclose(got, expected, rtol=1e-13)
+    assert got.tolist() == expected     # every column computed as if alone: to the last bit
 
 
 def test_a_kept_plan_gives_each_spectrum_its_own_value():
