@@ -7,9 +7,9 @@ a_v, and Sperling's Wz vertical (from z) and lateral (from y) by
 :func:`~ride_comfort_ros.comfort.sperling.wz_from_psd_columns`.
 
 Each value is the one ``evaluate_spectra`` gives the same spectrum, to the last bit: a_w and
-r.m.s. by its trapezoid spectrum by spectrum (18 integrals of a 2048-point grid take 0.2 ms),
-the weightings' |W|² kept per grid (a design study evaluates hundreds of designs on one grid),
-the Wz of all columns in one call whose every column is computed as if alone.
+r.m.s. by its trapezoid, the weightings' |W|² kept per grid (a design study evaluates
+hundreds of designs on one grid), the Wz of all columns in one call whose every column is
+computed as if alone.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from ride_comfort_ros.comfort.errors import SignalShapeError
 from ride_comfort_ros.comfort.options import EvaluationOptions
 from ride_comfort_ros.comfort.weighting import analog_power_gain
 
-# Gains kept (least recently used out first): one entry per grid and weightings, 3 arrays of
+# Gains kept (least recently used out first): one entry per grid and weightings, 3 rows of
 # n_f floats.
 _MAX_KEPT = 32
 _KEPT: collections.OrderedDict = collections.OrderedDict()
@@ -70,15 +70,13 @@ def spectral_values(f_hz: ArrayLike, psd: ArrayLike, *,
                                f'{spectra.shape}')
     if not np.all(np.isfinite(spectra)) or np.any(spectra < 0):
         raise SignalShapeError('PSD must be finite and ≥ 0')
-    # a_w and r.m.s. by evaluate_spectra's own trapezoid, spectrum by spectrum, so that each
-    # value is its value to the last bit
-    gains = _power_gains(f, options.weightings)
-    aw = np.array([[np.sqrt(np.trapezoid(point[axis] * gains[axis], f)) for axis in range(3)]
-                   for point in spectra])
-    rms = np.array([[np.sqrt(np.trapezoid(point[axis], f)) for axis in range(3)]
-                    for point in spectra])
-    k = metrics.k_preset(options.k_preset).k
-    av = np.array([metrics.vibration_total_value(tuple(point), k) for point in aw])
+    # a_w and r.m.s. by evaluate_spectra's trapezoid; along the last, contiguous axis numpy
+    # sums each spectrum as it sums one alone (pairwise), so that every value is
+    # evaluate_spectra's to the last bit (tested)
+    spectra = np.ascontiguousarray(spectra)
+    aw = np.sqrt(np.trapezoid(spectra * _power_gains(f, options.weightings), f, axis=-1))
+    rms = np.sqrt(np.trapezoid(spectra, f, axis=-1))
+    av = metrics.vibration_total_values(aw, metrics.k_preset(options.k_preset).k)
     # Wz vertical from z, lateral from y, of every point in one call
     columns = np.concatenate([spectra[:, 2], spectra[:, 1]]).T
     directions = ('vertical',) * len(spectra) + ('lateral',) * len(spectra)
@@ -88,17 +86,17 @@ def spectral_values(f_hz: ArrayLike, psd: ArrayLike, *,
                           sperling=wz.reshape(2, len(spectra)).T)
 
 
-def _power_gains(f: np.ndarray, weightings: tuple[str, str, str]) -> tuple[np.ndarray, ...]:
-    """|W|² of each axis's weighting on the grid ``f`` (kept per grid and weightings)."""
+def _power_gains(f: np.ndarray, weightings: tuple[str, str, str]) -> np.ndarray:
+    """|W|² of each axis's weighting on the grid ``f``, (3, n_f) (kept per grid and
+    weightings)."""
     key = (f.size, tuple(weightings), hashlib.blake2b(f.tobytes(), digest_size=16).digest())
     with _KEPT_LOCK:
         found = _KEPT.get(key)
         if found is not None:
             _KEPT.move_to_end(key)
             return found
-    found = tuple(analog_power_gain(name, f) for name in weightings)
-    for gain in found:
-        gain.flags.writeable = False
+    found = np.stack([analog_power_gain(name, f) for name in weightings])
+    found.flags.writeable = False
     with _KEPT_LOCK:
         _KEPT[key] = found
         while len(_KEPT) > _MAX_KEPT:
