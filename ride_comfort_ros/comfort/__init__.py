@@ -11,7 +11,11 @@ Modules:
 - :mod:`~ride_comfort_ros.comfort.en12299`: mean comfort N_MV and continuous comfort C_c;
 - :mod:`~ride_comfort_ros.comfort.scales`: the verbal scales of all of these;
 - :mod:`~ride_comfort_ros.comfort.orientation`: streaming gravity and tilt removal;
-- :mod:`~ride_comfort_ros.comfort.windows`: per-hop sliding-window evaluation of a stream;
+- :mod:`~ride_comfort_ros.comfort.accumulators`: one accumulator per family of metrics, each
+  with its frozen state: what every window and every record is reduced from;
+- :mod:`~ride_comfort_ros.comfort.windows`: per-hop sliding-window evaluation of a stream, and
+  a whole record as one window of it;
+- :mod:`~ride_comfort_ros.comfort.spectral`: a_w, a_v and Wz of many spectra on one grid;
 - :mod:`~ride_comfort_ros.comfort.evaluate`: whole-record and whole-spectrum evaluation in the
   JSON layout of ``ride-comfort evaluate``.
 """

@@ -19,7 +19,7 @@ result from one-sided PSDs, with the time-only quantities (mtvv, vdv, crest fact
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ride_comfort_ros.comfort import en12299, metrics, scales, sperling, sperling_bin
+from ride_comfort_ros.comfort import en12299, metrics, scales, sperling_bin
 from ride_comfort_ros.comfort.bands import (
     PeriodogramBands,
     band_rms_from_psd,
@@ -44,6 +44,7 @@ from ride_comfort_ros.comfort.results import (
     SperlingDasResult,
     SperlingResult,
 )
+from ride_comfort_ros.comfort.spectral import spectral_values
 from ride_comfort_ros.comfort.weighting import (
     analog_power_gain,
     validate_sample_rate,
@@ -276,12 +277,13 @@ def evaluate_spectra(f_hz: ArrayLike, psd_by_axis: dict, *,
     """
     options = options or EvaluationOptions()
     f, psd = _validate_spectra(f_hz, psd_by_axis)
+    # a_w and Wz by the one spectral core that design studies use too
+    values = spectral_values(f, np.stack([psd[axis] for axis in AXES])[None], options=options)
     bands = third_octave_bands()
     axes, band_axes = [], []
-    for axis, weighting in zip(AXES, options.weightings, strict=True):
+    for index, (axis, weighting) in enumerate(zip(AXES, options.weightings, strict=True)):
         weighted_psd = psd[axis] * analog_power_gain(weighting, f)
-        axes.append(AxisResult(weighting=weighting,
-                               aw=_float(np.sqrt(np.trapezoid(weighted_psd, f)))))
+        axes.append(AxisResult(weighting=weighting, aw=_float(values.aw[0, index])))
         band_axes.append(AxisBands(
             unweighted=_tuple(band_rms_from_psd(f, psd[axis], bands=bands)),
             weighted=_tuple(band_rms_from_psd(f, weighted_psd, bands=bands))))
@@ -292,9 +294,8 @@ def evaluate_spectra(f_hz: ArrayLike, psd_by_axis: dict, *,
         # A PSD that is zero everywhere is an axis without vibration, as a constant record is.
         constant_axes=tuple(axis for axis in AXES if not np.any(psd[axis])),
         iso2631=_iso_result(axes, options.k_preset, None),
-        sperling=_sperling_result(
-            sperling.wz_from_psd(f, psd['z'], 'vertical', variant=variant),
-            sperling.wz_from_psd(f, psd['y'], 'lateral', variant=variant), variant),
+        sperling=_sperling_result(_float(values.sperling[0, 0]), _float(values.sperling[0, 1]),
+                                  variant),
         en12299=En12299Result(n_mv=None, n_mv_periods=(), short_record=None, comfort=None,
                               cc_max=AxisValues(None, None, None)),
         bands=BandsResult(_tuple(bands.nominal_hz), *band_axes),
