@@ -14,24 +14,20 @@ computed as if alone.
 
 from __future__ import annotations
 
-import collections
 from dataclasses import dataclass
-import hashlib
-import threading
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ride_comfort_ros.comfort import metrics, sperling
 from ride_comfort_ros.comfort.errors import SignalShapeError
+from ride_comfort_ros.comfort.grid_cache import KeptPerGrid
 from ride_comfort_ros.comfort.options import EvaluationOptions
 from ride_comfort_ros.comfort.weighting import analog_power_gain
 
 # Gains kept (least recently used out first): one entry per grid and weightings, 3 rows of
 # n_f floats.
-_MAX_KEPT = 32
-_KEPT: collections.OrderedDict = collections.OrderedDict()
-_KEPT_LOCK = threading.Lock()
+_GAINS = KeptPerGrid(32)
 
 
 @dataclass(frozen=True)
@@ -89,16 +85,9 @@ def spectral_values(f_hz: ArrayLike, psd: ArrayLike, *,
 def _power_gains(f: np.ndarray, weightings: tuple[str, str, str]) -> np.ndarray:
     """|W|² of each axis's weighting on the grid ``f``, (3, n_f) (kept per grid and
     weightings)."""
-    key = (f.size, tuple(weightings), hashlib.blake2b(f.tobytes(), digest_size=16).digest())
-    with _KEPT_LOCK:
-        found = _KEPT.get(key)
-        if found is not None:
-            _KEPT.move_to_end(key)
-            return found
-    found = np.stack([analog_power_gain(name, f) for name in weightings])
-    found.flags.writeable = False
-    with _KEPT_LOCK:
-        _KEPT[key] = found
-        while len(_KEPT) > _MAX_KEPT:
-            _KEPT.popitem(last=False)
-    return found
+    def make() -> np.ndarray:
+        gains = np.stack([analog_power_gain(name, f) for name in weightings])
+        gains.flags.writeable = False
+        return gains
+
+    return _GAINS.get(f, tuple(weightings), make)

@@ -69,9 +69,6 @@ PSD of the acceleration in (cm/s²)²/Hz and B the Sperling weighting (vertical 
 exponent 0.15 is written 1/6.67 in the literature.
 """
 
-import collections
-import hashlib
-import threading
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -79,6 +76,7 @@ import scipy.sparse
 
 from ride_comfort_ros.comfort.bands import periodogram
 from ride_comfort_ros.comfort.errors import OptionError, SignalShapeError
+from ride_comfort_ros.comfort.grid_cache import KeptPerGrid
 from ride_comfort_ros.comfort.sperling_das import table3_factor
 from ride_comfort_ros.constants import CM_PER_M, SPERLING_CONSTANT
 
@@ -242,25 +240,12 @@ _MAX_RELATIVE_PIECE = 0.01
 # Plans kept (least recently used out first): one per grid and line spacing, about 1.5 MB each
 # for a 2048-point grid (the lines' sparse matrix); a design study has one grid for all its
 # speeds, or one per design and speed where modes refine it.
-_MAX_PLANS = 16
-_PLANS: collections.OrderedDict = collections.OrderedDict()
-_PLANS_LOCK = threading.Lock()
+_PLANS = KeptPerGrid(16)
 
 
 def _sliding_line_plan(f: np.ndarray, spacing: float) -> '_SlidingLinePlan':
     """The kept :class:`_SlidingLinePlan` of grid ``f`` and line spacing (Hz), or a new one."""
-    key = (f.size, float(spacing), hashlib.blake2b(f.tobytes(), digest_size=16).digest())
-    with _PLANS_LOCK:
-        plan = _PLANS.get(key)
-        if plan is not None:
-            _PLANS.move_to_end(key)
-            return plan
-    plan = _SlidingLinePlan(f, spacing)
-    with _PLANS_LOCK:
-        _PLANS[key] = plan
-        while len(_PLANS) > _MAX_PLANS:
-            _PLANS.popitem(last=False)
-    return plan
+    return _PLANS.get(f, float(spacing), lambda: _SlidingLinePlan(f, spacing))
 
 
 class _SlidingLinePlan:

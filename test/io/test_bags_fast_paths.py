@@ -21,6 +21,8 @@ import pytest
 from rosbags.rosbag2 import Reader, StoragePlugin
 from rosbags.rosbag2 import Writer as RosbagsWriter
 from rosbags.typesys import Stores, get_typestore
+from test_bags_bulk import imu_cdr  # one Imu message serialized by rosbags, both endians
+from test_sqlite_pages import leaf_cells_of
 import yaml
 
 from ride_comfort_ros.io import bags
@@ -32,17 +34,6 @@ NS = 1_000_000_000
 PERIOD_NS = 5_000_000
 
 
-def imu_cdr(stamp_ns: int, accel, gyro, frame: str, little_endian: bool = True) -> bytes:
-    vector = T['geometry_msgs/msg/Vector3']
-    message = T['sensor_msgs/msg/Imu'](
-        header=T['std_msgs/msg/Header'](stamp=T['builtin_interfaces/msg/Time'](
-            sec=stamp_ns // NS, nanosec=stamp_ns % NS), frame_id=frame),
-        orientation=T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0),
-        orientation_covariance=np.full(9, -1.0), angular_velocity=vector(*gyro),
-        angular_velocity_covariance=np.zeros(9), linear_acceleration=vector(*accel),
-        linear_acceleration_covariance=np.zeros(9))
-    return bytes(TYPESTORE.serialize_cdr(message, 'sensor_msgs/msg/Imu',
-                                         little_endian=little_endian))
 
 
 def write_bag(path, storage, messages, *, other_every: int = 0, version: int = 9):
@@ -392,10 +383,7 @@ def test_cells_decoded_by_shape_equal_the_general_decoder(tmp_path):
     root = connection.execute(
         "SELECT rootpage FROM sqlite_schema WHERE name = 'messages'").fetchone()[0]
     connection.close()
-    data = np.memmap(path, np.uint8, mode='r').view(np.ndarray)
-    page_size, usable = sqlite_pages._page_sizes(data)
-    cells, ends = sqlite_pages._leaf_cells(data, sqlite_pages._leaf_pages(data, root, page_size),
-                                           page_size)
+    data, cells, ends, usable = leaf_cells_of(path, root)
     by_shape = sqlite_pages._decode_cells_by_shape(data, cells, ends, usable)
     general = sqlite_pages._decode_cells_in(data, cells, ends, usable)
     for name in ('topic_ids', 'timestamps', 'offsets', 'lengths'):

@@ -76,6 +76,16 @@ def from_pages(path):
             in zip(table.topic_ids, table.timestamps, table.offsets, table.lengths, strict=True)]
 
 
+def leaf_cells_of(path, root: int):
+    """(file bytes, cell offsets, cell ends, usable page size) of the table whose b-tree
+    starts at page ``root``: the reader's own page walk, for the tests of its cell decoders."""
+    data = np.memmap(path, np.uint8, mode='r').view(np.ndarray)
+    page_size, usable = sqlite_pages._page_sizes(data)
+    cells, ends = sqlite_pages._leaf_cells(data, sqlite_pages._leaf_pages(data, root, page_size),
+                                           page_size)
+    return data, cells, ends, usable
+
+
 @pytest.mark.parametrize('page_size', [512, 4096, 65536])
 def test_rows_from_the_pages_equal_sqlites_rows(tmp_path, page_size):
     # 512-byte pages hold few cells: 3000 rows make a b-tree of several levels.
@@ -144,10 +154,7 @@ def test_rows_in_runs_of_equal_headers_equal_sqlites_rows(tmp_path):
     root = connection.execute("SELECT rootpage FROM sqlite_schema WHERE name = 'messages'")
     root = root.fetchall()[0][0]
     connection.close()
-    data = np.memmap(path, np.uint8, mode='r').view(np.ndarray)
-    page_size, _usable = sqlite_pages._page_sizes(data)
-    cells, _ends = sqlite_pages._leaf_cells(data, sqlite_pages._leaf_pages(data, root, page_size),
-                                            page_size)
+    data, cells, _ends, _usable = leaf_cells_of(path, root)
     _payload, size_1 = sqlite_pages._varints(data, cells)
     record = cells + size_1 + sqlite_pages._varints(data, cells + size_1)[1]
     sized = sqlite_pages._sized_header_keys(data, record)
@@ -205,10 +212,7 @@ def test_rows_from_copies_of_the_cells_heads_equal_sqlites_rows(tmp_path, monkey
     root = connection.execute("SELECT rootpage FROM sqlite_schema WHERE name = 'messages'")
     root = root.fetchall()[0][0]
     connection.close()
-    data = np.memmap(path, np.uint8, mode='r').view(np.ndarray)
-    page_size, usable = sqlite_pages._page_sizes(data)
-    cells, ends = sqlite_pages._leaf_cells(data, sqlite_pages._leaf_pages(data, root, page_size),
-                                           page_size)
+    data, cells, ends, usable = leaf_cells_of(path, root)
     from_heads = sqlite_pages._decoded_from_cell_heads(data, cells, ends, usable)
     assert (from_heads is None) == (head_bytes == 12)  # None: the file is read instead
     assert from_pages(path) == reference(path)
