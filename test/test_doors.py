@@ -19,6 +19,7 @@ import re
 
 import numpy as np
 import pytest
+from replay_loop import replay_whole_bag
 
 from ride_comfort_ros.batch.evaluation import evaluate_input
 from ride_comfort_ros.batch.inputs import InputFile
@@ -146,13 +147,7 @@ def through_node(ros_context, spin_until, bag, topic='/car/imu', **parameters):
     for node in (replay, evaluator):
         executor.add_node(node)
     try:
-        assert spin_until(executor, lambda: replay.publisher.get_subscription_count() > 0, 5.0)
-        while not replay.done:
-            sent = replay.publish_burst(500)
-            target = replay.published
-            assert spin_until(executor, lambda t=target: evaluator.received_messages >= t, 10.0)
-            if sent == 0:
-                break
+        replay_whole_bag(executor, replay, evaluator, spin_until, burst=500)
         evaluator.flush()
         expected = evaluator.window_results
         spin_until(executor, lambda: all(len(v) >= expected for v in values.values()), 5.0)

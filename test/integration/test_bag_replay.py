@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from replay_loop import replay_whole_bag
 
 from ride_comfort_ros.comfort.evaluate import EvaluationOptions, evaluate_record
 from ride_comfort_ros.io.bags import read_imu_bag
@@ -32,13 +33,7 @@ def test_replaying_the_example_bag_through_the_evaluator_matches_the_offline_res
     for node in (replay, evaluator):
         executor.add_node(node)
     try:
-        assert spin_until(executor, lambda: replay.publisher.get_subscription_count() > 0, 5.0)
-        while not replay.done:
-            sent = replay.publish_burst(200)
-            target = replay.published
-            assert spin_until(executor, lambda t=target: evaluator.received_messages >= t, 10.0)
-            if sent == 0:
-                break
+        replay_whole_bag(executor, replay, evaluator, spin_until, burst=200)
         live = evaluator.whole_record_result()
     finally:
         executor.shutdown()
