@@ -142,7 +142,6 @@ def condition_bag(path: str, topic: str | None, *, progress=None,
                           time_source=stamps.time_source)
     accel = accel_in_mps2(record.accel, units, source=str(path))
     plausibility = PlausibilityPolicy()
-    elapsed_s = record.elapsed_s  # a property that computes the whole array: once
 
     def conditioned(nominal_rate_hz):
         conditioner = StampedSampleConditioner(nominal_rate_hz=nominal_rate_hz,
@@ -153,7 +152,7 @@ def condition_bag(path: str, topic: str | None, *, progress=None,
         first = 2 * conditioner.rate_estimation_samples
         edges = [0, *range(first, record.n_samples, 4096), record.n_samples]
         return conditioner, [block for start, stop in itertools.pairwise(edges)
-                             for block in conditioner.push(elapsed_s[start:stop],
+                             for block in conditioner.push(record.elapsed_s[start:stop],
                                                            accel[start:stop])]
 
     # The bag's rate (from all its stamps) is the most exact one; only when the rate changes

@@ -108,11 +108,13 @@ def test_a_long_records_n_mv_is_that_of_its_five_minute_windows():
 
 
 def test_n_mv_has_one_formula_for_windows_and_periods():
-    # 6 √(Σ p95²) by hand on three known sets of 5-s values
+    # 6 √(Σ p95²) by hand on three known sets of 5-s values: the 95th percentile of four
+    # values lies 0.95 · 3 = 2.85 of the way along them (linear interpolation), so x's is
+    # 0.3 + 0.85 · 0.1 = 0.385, y's 0 and z's 1: N_MV = 6 √(0.385² + 1) = 6.429316 (the
+    # decimal 0.385 and the interpolation differ in the last bits: 1e-12)
     rms = np.array([[0.1, 0.2, 0.3, 0.4], [0.0, 0.0, 0.0, 0.0], [1.0, 1.0, 1.0, 1.0]])
-    p95 = np.percentile(rms, 95, axis=1)
-    assert en12299.n_mv_of_blocks(rms) == pytest.approx(6 * np.sqrt(np.sum(p95**2)),
-                                                        rel=1e-15)
+    assert en12299.n_mv_of_blocks(rms) == pytest.approx(6 * np.sqrt(0.385**2 + 1.0),
+                                                        rel=1e-12)
     mean = en12299.mean_comfort_of_blocks(rms, 5.0, 20.0)
     assert mean.n_mv_periods == [pytest.approx(float(en12299.n_mv_of_blocks(rms)))]
 

@@ -10,6 +10,7 @@ what comes back without reading how it is made.
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -212,11 +213,14 @@ class ImuBagRecord:
         times = self.stamp_ns if self.time_source == 'header' else self.receive_ns
         return float(times[-1] - times[0]) / NS_PER_S
 
-    @property
+    @functools.cached_property
     def elapsed_s(self) -> np.ndarray:
-        """Sample times relative to the first sample, s (exact to the nanosecond)."""
+        """Sample times relative to the first sample, s (exact to the nanosecond); computed
+        once (the stream conditioner takes it block by block), read-only as the others."""
         times = self.stamp_ns if self.time_source == 'header' else self.receive_ns
-        return (times - times[0]) / NS_PER_S
+        elapsed = (times - times[0]) / NS_PER_S
+        elapsed.flags.writeable = False
+        return elapsed
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
